@@ -8,9 +8,30 @@ Physics modules (pure numpy/scipy, SI units): :mod:`~bistable_robot.beam`,
 
 from importlib.metadata import version as _version
 
-from bistable_robot.errors import NoEquilibriumError, NoSolutionError
+from bistable_robot.envs import register_envs as _register_envs
+from bistable_robot.errors import NoEquilibriumError, NoSolutionError, SimulationError
 from bistable_robot.mechanism import MechanismParams, mechanism_force
 
 __version__ = _version("bistable-robot")
 
-__all__ = ["MechanismParams", "NoEquilibriumError", "NoSolutionError", "__version__", "mechanism_force"]
+
+def simulate(scenario: str, **kwargs):
+    """Run a gait in a scenario: :func:`bistable_robot.simulator.simulate` (imported on first
+    use, because importing MuJoCo must wait for a renderer's GL backend choice)."""
+    from bistable_robot.simulator import simulate as _simulate
+
+    return _simulate(scenario, **kwargs)
+
+
+# Gymnasium 1.x discovers no entry points: the BistableRobot/ ids exist once the package is imported.
+_register_envs()
+
+__all__ = [
+    "MechanismParams",
+    "NoEquilibriumError",
+    "NoSolutionError",
+    "SimulationError",
+    "__version__",
+    "mechanism_force",
+    "simulate",
+]

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from bistable_robot import dea
+from bistable_robot._checks import require_positive
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.mechanism import MechanismLookup, MechanismParams, equilibria
@@ -117,6 +118,27 @@ class BiDEA:
             (
                 (low - self.bonded_displacement_m) * self.direction,
                 (high - self.bonded_displacement_m) * self.direction,
+            )
+        )
+        return ends[0], ends[1]
+
+    def travel_to_force_m(self, force_n: float) -> tuple[float, float]:
+        """Actuator displacements (m), ``(backward, forward)``, at which the links, driven past
+        their two outer stable states (the as-cut a1 and a5), resist with ``force_n`` (N).
+
+        Past a1 the links are pulled in tension and past a5 they run taut; both regions are
+        several kN/m stiff, so the simulator replaces them beyond this point by joint limits.
+        """
+        force = require_positive("force_n", force_n)
+        low, high = self.lookup.displacement_range
+        a5 = self.equilibria["a5_m"]
+        # F_M(d) < 0 pulls the shuttle back toward a1 for d < 0; F_M > 0 past a5 resists it.
+        d_low = brentq(lambda d: self.lookup.force(d) + force, low, 0.0)
+        d_high = brentq(lambda d: self.lookup.force(d) - force, a5, high)
+        ends = sorted(
+            (
+                (d_low - self.bonded_displacement_m) * self.direction,
+                (d_high - self.bonded_displacement_m) * self.direction,
             )
         )
         return ends[0], ends[1]

@@ -11,7 +11,7 @@ import argparse
 import json
 import sys
 
-from bistable_robot.errors import NoEquilibriumError
+from bistable_robot.errors import NoEquilibriumError, SimulationError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -78,6 +78,43 @@ def _cmd_bidea(args) -> int:
     return 0
 
 
+def _override(text: str) -> tuple[str, object]:
+    """argparse type: ``key=value`` for one simulate() override; the value as float or bool."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=value")
+    if value.lower() in ("true", "false"):
+        return key, value.lower() == "true"
+    try:
+        return key, float(value)
+    except ValueError:
+        return key, value  # a name, such as an integrator; simulate() checks it
+
+
+def _cmd_crawl(args) -> int:
+    from bistable_robot.simulator import simulate
+
+    overrides = dict(args.set)
+    for key in ("bias_m", "timestep", "integrator"):
+        if getattr(args, key) is not None:
+            overrides[key] = getattr(args, key)
+    if args.reverse:
+        overrides["reverse"] = True
+    summary = simulate(args.scenario, frequency=args.frequency, cycles=args.cycles, **overrides).summary
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(
+            f"{summary['scenario']} at {summary['frequency_hz']:g} Hz: "
+            f"speed {summary['speed_mm_s']:.3f} mm/s, stride {summary['stride_mm']:.3f} mm, "
+            f"shuttle stroke {summary['shuttle_stroke_mm']:.3f} mm"
+        )
+        for key in ("crossed", "touched_ceiling", "slid_back", "max_slip_mm"):
+            if key in summary:
+                print(f"{key}: {summary[key]}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the console script (exposed for tests and docs)."""
     parser = _Parser(
@@ -130,6 +167,35 @@ def build_parser() -> argparse.ArgumentParser:
         help="mechanism state in which the membrane was bonded (default a5, as the paper)",
     )
     bidea.set_defaults(run=_cmd_bidea)
+
+    from bistable_robot.render import add_render_command
+    from bistable_robot.scenes import OVERRIDES, SCENARIOS
+
+    crawl = sub.add_parser(
+        "crawl",
+        help="run the Fig. 9c gait in a scenario and print speed, stride and stroke",
+        description="Crawl (or climb) for some cycles and summarise: mean speed and stride over whole "
+        "cycles with the first left out, mean shuttle stroke, crossed (gap) or slid_back (vertical).",
+    )
+    crawl.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
+    crawl.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
+    crawl.add_argument("--cycles", type=int, default=4, help="whole cycles to run, >= 2 (default 4)")
+    crawl.add_argument("--reverse", action="store_true", help="the reverse gait (walks backward)")
+    crawl.add_argument("--bias", dest="bias_m", type=_millimetres, help="shuttle bias h in mm (default 4)")
+    crawl.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
+    crawl.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
+    crawl.add_argument(
+        "--set",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=f"any other override of simulate(), repeatable; keys: {', '.join(OVERRIDES)}",
+    )
+    crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    crawl.set_defaults(run=_cmd_crawl)
+
+    add_render_command(sub)
     return parser
 
 
@@ -139,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except NoEquilibriumError as error:
+    except (NoEquilibriumError, SimulationError) as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_FAILED
     except ValueError as error:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from bistable_robot._checks import require_in_range, require_non_negative
+from bistable_robot.pad import PadParams
 
 
 class Voltages(NamedTuple):
@@ -51,9 +52,14 @@ class Gait:
         pad_voltage_v: ``V_P^High`` (V); 2.5 kV, the highest voltage of the pad tests (Fig. 8).
         phase_split: Fraction of the cycle spent in the first step (0.5 in the paper).
         reverse: Walk backward (the pads' roles swapped).
-        actuator_delay_s: Delay (s) of the sector voltages behind the pad voltages, so a pad
-            can engage before the shuttle moves (0 in the paper: both switch together). Before
-            the delay has passed, both sectors are off.
+        actuator_delay_s: Delay (s) of the sector voltages behind the pad voltages; before
+            it has passed, both sectors are off. Default: the pads' engage time constant
+            (63 ms, :class:`~bistable_robot.pad.PadParams`), so a pad switched on holds with
+            63 % of its force when the shuttle starts to move. This is our choice, not the
+            paper's: Fig. 9c switches both together, and in this model that gait crawls
+            backward (the membrane snaps the shuttle within milliseconds, before a pad
+            switched at the same instant has engaged, so each snap drags the robot the wrong
+            way). ``actuator_delay_s=0`` runs the paper's gait as drawn.
     """
 
     frequency_hz: float
@@ -61,14 +67,21 @@ class Gait:
     pad_voltage_v: float = 2500.0
     phase_split: float = 0.5
     reverse: bool = False
-    actuator_delay_s: float = 0.0
+    actuator_delay_s: float = PadParams.engage_time_s
 
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
         require_non_negative("actuator_voltage_v", self.actuator_voltage_v)
         require_non_negative("pad_voltage_v", self.pad_voltage_v)
         require_in_range("phase_split", self.phase_split, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
-        require_in_range("actuator_delay_s", self.actuator_delay_s, 0.0, self.period_s, high_inclusive=False)
+        shorter_step_s = min(self.phase_split, 1.0 - self.phase_split) * self.period_s
+        require_non_negative("actuator_delay_s", self.actuator_delay_s)
+        if self.actuator_delay_s >= shorter_step_s:
+            raise ValueError(
+                f"actuator_delay_s={self.actuator_delay_s!r} must be shorter than the shorter gait "
+                f"step, {shorter_step_s:g} s at frequency_hz={self.frequency_hz:g} and "
+                f"phase_split={self.phase_split:g}"
+            )
 
     @property
     def period_s(self) -> float:

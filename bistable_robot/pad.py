@@ -171,18 +171,3 @@ def adhesion_level_rate(level, voltage_v, pad: PadParams = PadParams(), timestep
         return gap / tau
     dt = require_positive("timestep_s", timestep_s)
     return gap * -np.expm1(-dt / tau) / dt
-
-
-def advance_adhesion_level(level: float, voltage_v: float, pad_params: PadParams, dt: float) -> float:
-    """The pad's adhesion level one step of ``dt`` (s) later under ``voltage_v`` (V).
-
-    The exact first-order update of :func:`adhesion_level_rate` on floats, for the simulator's
-    per-step loop (the numpy path costs ten times a physics step there; tested equal).
-    """
-    if not 0.0 <= voltage_v <= pad_params.max_voltage_v:
-        raise ValueError(
-            f"voltage_v={voltage_v!r} is outside the allowed range [0, {pad_params.max_voltage_v:g}] V"
-        )
-    target = (voltage_v / pad_params.reference_voltage_v) ** pad_params.voltage_exponent
-    tau = pad_params.engage_time_s if target > level else pad_params.release_time_s
-    return level - (target - level) * math.expm1(-dt / tau)

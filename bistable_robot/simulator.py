@@ -1,142 +1,180 @@
 """The MuJoCo glue: one crawling robot in one scene, its actuator callbacks, and a gait run.
 
-This is the only module that owns an ``MjModel``/``MjData``. The shuttle actuator of
-``models/robot.xml`` is driven by two Python callbacks, dispatched per model through
+This is the only module that owns an ``MjModel``/``MjData``. The actuators of
+``models/robot.xml`` are driven by two Python callbacks, dispatched per model through
 :mod:`bistable_robot.mjcb` so that simulators with different parameters coexist:
 
-- bias: the whole shuttle force ``F_D(u, V, xi) - F_res(u)``, the membrane force of the
-  calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the links' force
-  from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`);
-- dyn: the four internal stretches ``xi`` of network B, held in the actuator's activations
-  (so they are part of MuJoCo's state), whose rates the callback writes into ``act_dot``.
+- bias (shuttle): the whole shuttle force ``F_D(u, V_I, V_II, xi) - F_res(u)``, the membrane
+  force of the calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the
+  links' force from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`);
+- dyn (shuttle): the four internal stretches ``xi`` of network B, held in the shuttle
+  actuator's activations, whose rates the callback writes into ``act_dot``;
+- dyn (pads): each pad's adhesion level, an activation that follows its target
+  ``(V / V_ref)**n`` with the engage or release time constant of :mod:`bistable_robot.pad`.
 
-The shuttle joint coordinate ``q`` is the actuator coordinate ``u`` of
+So the whole robot state (joints, membrane, pad charge) lives in MjData: reset, saved and
+restored with it. The shuttle joint coordinate ``q`` is the actuator coordinate ``u`` of
 :mod:`bistable_robot.dea` (0 at the bonded position, positive the way Sector II pushes, which
-is the robot's +x, its crawl direction). The shuttle actuator's control is the signed
-sector voltage over :data:`ACTUATOR_REFERENCE_V` (+ Sector II, - Sector I), so only one
-sector can be on at a time, as in the paper's gait.
+is the robot's +x, its crawl direction).
 
-Pads: MuJoCo adhesion actuators whose control is the adhesion level ``F_EA / F_EA_ref``. The
-level follows the pad voltage with the engage/release lag of :mod:`bistable_robot.pad`,
-advanced here once per physics step with the exact-exponential update.
-
-Status (issue 3, open). The callbacks, the state and the failure checks are tested
-(``tests/test_simulator.py``): a held-frame 4 kV step settles within 2.4 % of the quasi-static
-stroke. The Fig. 9c gait does NOT yet crawl forward: the membrane responds within
-milliseconds (network B adds only about 13 % stiffness at the 4.5 pre-stretch), so the
-shuttle snaps before a pad that was switched at the same instant has engaged (10-400 ms),
-and each snap drags the robot backward. Delaying the sector voltages 0.1 s behind the pads
-(``Gait.actuator_delay_s``) makes it walk forward at 0.5 Hz with a stride equal to its
-stroke (tested), but at 1 Hz the 0.32 s pad release clamps the shuttle. :func:`simulate`
-reports what the model does; its numbers are not a reproduction of the paper until that is
-resolved.
+A run raises :class:`~bistable_robot.errors.SimulationError` instead of returning numbers
+when the state stops being finite, the shuttle leaves the links' lookup range or MuJoCo
+reports a warning.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from bistable_robot import mjcb, pad
+from bistable_robot import mjcb
 from bistable_robot.calibration import calibrated_bidea, calibrated_pad
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Gait, Voltages
 from bistable_robot.models import MODELS_DIR
+from bistable_robot.scenes import (
+    BENCHES,
+    GAIT_OVERRIDES,
+    OVERRIDES,
+    SCENARIOS,
+    SIMULATOR_OVERRIDES,
+    VERTICAL_SCENARIOS,
+    unknown_name,
+)
 
 ACTUATOR_REFERENCE_V = 4000.0
-"""Sector voltage (V) at shuttle control +-1."""
+"""Sector voltage (V) at shuttle (or ``sector_i``) control 1."""
 
 PADS = ("front", "middle", "rear")
 
-SCENARIOS = {
-    "horizontal-paper": "scene-horizontal-paper.xml",
-    "horizontal-acrylic": "scene-horizontal-acrylic.xml",
-    "vertical-acrylic": "scene-vertical-acrylic.xml",
-    "gap-acrylic": "scene-gap-acrylic.xml",
-    "vertical-acrylic-payload": "scene-vertical-acrylic-payload.xml",
+LINK_STOP_FORCE_N = 0.5
+"""Link force (N) past the outer stable states (a1, a5) at which the shuttle meets a joint
+limit, and beyond which the links' force is held at this value. There the links are pulled in
+tension (past a1) or run taut (past a5), 3-10 kN/m stiff: an explicit user force that stiff
+diverges at a 0.25 ms step for the 0.1 g shuttle (dt_crit = 2 sqrt(m / k) = 0.2-0.3 ms),
+while a joint limit is solved implicitly. 0.5 N is 2.8 times the membrane's blocked force at
+4 kV (0.18 N), so no quasi-static state reaches a stop; only a snap's overshoot does."""
+
+INTEGRATORS = {
+    name[len("mjINT_") :].lower(): value for name, value in mujoco.mjtIntegrator.__members__.items()
 }
+"""MuJoCo's integrators by lower-case name: euler, rk4, implicit, implicitfast."""
 
 
 def scene_path(scenario: str):
-    """Absolute path of the scene file of ``scenario``."""
-    if scenario not in SCENARIOS:
-        raise ValueError(f"scenario={scenario!r} is unknown; allowed: {sorted(SCENARIOS)}")
-    return MODELS_DIR / SCENARIOS[scenario]
+    """Absolute path of the scene file of ``scenario`` (a name of SCENARIOS or BENCHES)."""
+    scenes = SCENARIOS | BENCHES
+    if scenario not in scenes:
+        raise unknown_name("scenario", scenario, scenes)
+    return MODELS_DIR / scenes[scenario]
 
 
 class Simulator:
     """One robot in one scene, stepped with its callbacks installed.
 
     Args:
-        scenario: A name of :data:`SCENARIOS`.
+        scenario: A name of :data:`SCENARIOS` or :data:`BENCHES`.
         bias_m: Shuttle bias h of the mechanism (m); the paper's robot uses 4 mm.
+        membrane: Include the membrane's force (False: the mechanism alone, Fig. 4b).
+        links: Include the links' force (False: the I-DEA, the membrane on a bare frame).
+        pad_engage_time_s, pad_release_time_s: The pads' adhesion time constants (s);
+            default the literature priors of :class:`bistable_robot.pad.PadParams`.
         timestep: Physics timestep (s); default the scene's.
-        integrator: MuJoCo integrator name (``"Euler"``, ``"implicitfast"``, ...); default the scene's.
+        integrator: MuJoCo integrator name (:data:`INTEGRATORS`); default the scene's.
 
     Use as a context manager, or call :meth:`close`, to release the callbacks.
     """
 
     def __init__(
-        self, scenario: str, *, bias_m: float = 4e-3, timestep: float | None = None, integrator=None
+        self,
+        scenario: str,
+        *,
+        bias_m: float = 4e-3,
+        membrane: bool = True,
+        links: bool = True,
+        pad_engage_time_s: float | None = None,
+        pad_release_time_s: float | None = None,
+        timestep: float | None = None,
+        integrator: str | None = None,
     ):
         self.scenario = scenario
+        path = scene_path(scenario)
         self.actuator = calibrated_bidea(bias_m)
-        self.pad = calibrated_pad()
+        lags = {"engage_time_s": pad_engage_time_s, "release_time_s": pad_release_time_s}
+        self.pad = dataclasses.replace(calibrated_pad(), **{k: v for k, v in lags.items() if v is not None})
         self._kernel = ScalarDEA(self.actuator.material, self.actuator.membrane_geometry)
         self._lookup = self.actuator.lookup
         self._d_bonded = self.actuator.bonded_displacement_m
         self._direction = self.actuator.direction
         self._d_low, self._d_high = self._lookup.displacement_range
-        self.model = mjcb.load_model(scene_path(scenario))
+        self._membrane, self._links = bool(membrane), bool(links)
+        self.model = mjcb.load_model(path)
         if timestep is not None:
-            if not (math.isfinite(timestep) and 0.0 < timestep <= 0.01):
+            if not (isinstance(timestep, int | float) and math.isfinite(timestep) and 0.0 < timestep <= 0.01):
                 raise ValueError(f"timestep={timestep!r} is outside the allowed range (0, 0.01] s")
             self.model.opt.timestep = timestep
         if integrator is not None:
-            names = {n[len("mjINT_") :].lower(): e for n, e in mujoco.mjtIntegrator.__members__.items()}
             key = str(integrator).lower()
-            if key not in names:
-                raise ValueError(f"integrator={integrator!r} is unknown; allowed: {sorted(names)}")
-            self.model.opt.integrator = names[key]
+            if key not in INTEGRATORS:
+                raise unknown_name("integrator", integrator, INTEGRATORS)
+            self.model.opt.integrator = INTEGRATORS[key]
+        if self._links:
+            stops = self.actuator.travel_to_force_m(LINK_STOP_FORCE_N)
+            self.model.jnt_range[self.model.joint("shuttle_slide").id] = stops
+            # Past the stops the links' force is held at its stop value: the limit does the
+            # stopping, and no stiff explicit force is left anywhere for a step to blow up on.
+            self._d_stop_low, self._d_stop_high = sorted(self.actuator.mechanism_displacement(stops))
         self.data = mujoco.MjData(self.model)
         # Names resolved to ids and addresses once.
-        shuttle = self.model.actuator("shuttle")
-        self._shuttle_id = shuttle.id
-        self._act = int(self.model.actuator_actadr[shuttle.id])
+        self._shuttle_id = self.model.actuator("shuttle").id
+        self._sector_i_id = self.model.actuator("sector_i").id
+        self._act = int(self.model.actuator_actadr[self._shuttle_id])
         self._q = int(self.model.jnt_qposadr[self.model.joint("shuttle_slide").id])
         self._frame_x = int(self.model.jnt_qposadr[self.model.joint("frame_free").id])
-        self._pad_ids = [self.model.actuator(f"pad_{name}_adhesion").id for name in PADS]
-        self._levels = [0.0, 0.0, 0.0]
+        self._frame_vx = int(self.model.jnt_dofadr[self.model.joint("frame_free").id])
+        self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
+        self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
+        self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
+        # Exact-exponential rate factors (1 - exp(-dt/tau)) / dt of the pad lag (FIELD_NOTES 3.5).
+        dt = self.model.opt.timestep
+        self._engage_rate = -math.expm1(-dt / self.pad.engage_time_s) / dt
+        self._release_rate = -math.expm1(-dt / self.pad.release_time_s) / dt
         self._handle = mjcb.register(self.model, bias=self._bias, dyn=self._dyn)
         self.reset()
 
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
-    def _sector_voltages(self, d) -> tuple[float, float]:
-        c = d.ctrl[self._shuttle_id] * ACTUATOR_REFERENCE_V
-        return (-c, 0.0) if c < 0.0 else (0.0, c)
-
     def _bias(self, m, d, i) -> float:
         u = d.qpos[self._q]
-        v_i, v_ii = self._sector_voltages(d)
+        v_i = d.ctrl[self._sector_i_id] * ACTUATOR_REFERENCE_V
+        v_ii = d.ctrl[self._shuttle_id] * ACTUATOR_REFERENCE_V
         a = self._act
-        force = self._kernel.force(u, v_i, v_ii, d.act[a : a + 4])
+        force = self._kernel.force(u, v_i, v_ii, d.act[a : a + 4]) if self._membrane else 0.0
+        if not self._links:
+            return force
         mech = self._d_bonded + self._direction * u
         if not self._d_low <= mech <= self._d_high:
             raise SimulationError(
                 f"t={d.time:.6g} s: shuttle at u={u:.6g} m (mechanism d={mech:.6g} m) left the "
-                f"links' lookup range [{self._d_low:.6g}, {self._d_high:.6g}] m"
+                f"links' lookup range [{self._d_low:.6g}, {self._d_high:.6g}] m "
+                f"(timestep {m.opt.timestep:g} s)"
             )
-        return force - self._direction * self._lookup.force(mech)
+        held = min(max(mech, self._d_stop_low), self._d_stop_high)
+        return force - self._direction * self._lookup.force(held)
 
     def _dyn(self, m, d, i) -> float:
-        a = self._act
-        d.act_dot[a : a + 4] = self._kernel.rates(d.qpos[self._q], d.act[a : a + 4])
-        return 0.0
+        if i == self._shuttle_id:
+            a = self._act
+            d.act_dot[a : a + 4] = self._kernel.rates(d.qpos[self._q], d.act[a : a + 4])
+            return 0.0
+        level, target = d.act[self._pad_act[i]], d.ctrl[i]
+        return (target - level) * (self._engage_rate if target > level else self._release_rate)
 
     # --- state ------------------------------------------------------------------------------
 
@@ -144,7 +182,6 @@ class Simulator:
         """Home keyframe, membrane relaxed at the bonded state, pads released."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         self.data.act[self._act : self._act + 4] = self.actuator.material.prestretch
-        self._levels = [0.0, 0.0, 0.0]
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -159,35 +196,76 @@ class Simulator:
 
     @property
     def pad_levels(self) -> tuple[float, float, float]:
-        """Adhesion levels of the front, middle and rear pads (-)."""
-        return tuple(self._levels)
+        """Adhesion levels ``F_EA / F_EA(2.5 kV)`` of the front, middle and rear pads (-)."""
+        return tuple(float(self.data.act[self._pad_act[i]]) for i in self._pad_ids)
 
     def apply(self, voltages: Voltages) -> None:
-        """Set the controls from the four voltages and advance the pads' lag by one step."""
-        if voltages.sector_i > 0.0 and voltages.sector_ii > 0.0:
-            raise ValueError("sector_i and sector_ii are both on; this model drives one sector at a time")
-        signed = (voltages.sector_ii - voltages.sector_i) / ACTUATOR_REFERENCE_V
-        if abs(signed) > 1.0:
-            raise ValueError(
-                f"sector voltage {max(voltages.sector_i, voltages.sector_ii):g} V is outside the allowed "
-                f"range [0, {ACTUATOR_REFERENCE_V:g}] V"
-            )
-        self.data.ctrl[self._shuttle_id] = signed
-        pad_v = (voltages.outer_pads, voltages.middle_pad, voltages.outer_pads)
-        for k, (actuator_id, volts) in enumerate(zip(self._pad_ids, pad_v, strict=True)):
-            level = pad.advance_adhesion_level(self._levels[k], volts, self.pad, self.model.opt.timestep)
-            self._levels[k] = level
-            self.data.ctrl[actuator_id] = min(level, 1.0)
+        """Set the controls from the four voltages (V)."""
+        sector_i, sector_ii, outer, middle = voltages
+        for name, volts in (("sector_i", sector_i), ("sector_ii", sector_ii)):
+            if not 0.0 <= volts <= ACTUATOR_REFERENCE_V:
+                raise ValueError(
+                    f"{name}={volts!r} V is outside the allowed range [0, {ACTUATOR_REFERENCE_V:g}] V"
+                )
+        ctrl = self.data.ctrl
+        ctrl[self._sector_i_id] = sector_i / ACTUATOR_REFERENCE_V
+        ctrl[self._shuttle_id] = sector_ii / ACTUATOR_REFERENCE_V
+        p = self.pad
+        for actuator_id, volts in zip(self._pad_ids, (outer, middle, outer), strict=True):
+            if not 0.0 <= volts <= p.max_voltage_v:
+                raise ValueError(
+                    f"pad voltage {volts!r} V is outside the allowed range [0, {p.max_voltage_v:g}] V"
+                )
+            ctrl[actuator_id] = (volts / p.reference_voltage_v) ** p.voltage_exponent
 
-    def step(self, voltages: Voltages) -> None:
-        """One physics step under ``voltages``; raises SimulationError if the state blows up."""
+    def step(self, voltages: Voltages, nstep: int = 1) -> None:
+        """``nstep`` physics steps under ``voltages``; raises SimulationError if the state blows up.
+
+        Blowing up is: a non-finite state; MuJoCo resetting the data itself (it does so on a
+        NaN or huge acceleration, which would otherwise restart the run silently at t = 0);
+        or the actuator law refusing its inputs inside a callback (a ValueError there means
+        the state left the law's domain, not bad user input).
+        """
         self.apply(voltages)
-        mujoco.mj_step(self.model, self.data)
-        if not math.isfinite(self.data.qpos[self._frame_x]) or not math.isfinite(self.data.qpos[self._q]):
+        data, before = self.data, self.data.time
+        try:
+            mujoco.mj_step(self.model, data, nstep)
+        except ValueError as error:
             raise SimulationError(
-                f"t={self.data.time:.6g} s: state not finite (timestep {self.model.opt.timestep:g} s, "
-                f"integrator {mujoco.mjtIntegrator(self.model.opt.integrator).name})"
+                f"t={data.time:.6g} s: the actuator law failed inside a callback ({self.settings_text()}): "
+                f"{error}"
+            ) from error
+        if data.time <= before:
+            raise SimulationError(
+                f"t={before:.6g} s: MuJoCo reset the simulation after an unstable step "
+                f"({self.settings_text()})"
             )
+        if not math.isfinite(data.qpos[self._frame_x]) or not math.isfinite(data.qpos[self._q]):
+            raise SimulationError(f"t={data.time:.6g} s: state not finite ({self.settings_text()})")
+
+    @property
+    def frame_vx_m_s(self) -> float:
+        """Frame velocity along the crawl axis (m/s)."""
+        return float(self.data.qvel[self._frame_vx])
+
+    @property
+    def shuttle_du_m_s(self) -> float:
+        """Shuttle velocity relative to the frame (m/s)."""
+        return float(self.data.qvel[self._dq])
+
+    def settings_text(self) -> str:
+        """``timestep ... s, integrator ...``, for error messages."""
+        name = mujoco.mjtIntegrator(self.model.opt.integrator).name[len("mjINT_") :].lower()
+        return f"timestep {self.model.opt.timestep:g} s, integrator {name}"
+
+    def check_warnings(self) -> None:
+        """Raise SimulationError if MuJoCo has counted any warning since the last reset."""
+        for kind, stat in enumerate(self.data.warning):
+            if stat.number:
+                raise SimulationError(
+                    f"t={self.data.time:.6g} s: MuJoCo warning {mujoco.mjtWarning(kind).name} "
+                    f"({stat.number} times, last info {stat.lastinfo}; {self.settings_text()})"
+                )
 
     def close(self) -> None:
         """Release the callbacks of this simulator."""
@@ -202,12 +280,39 @@ class Simulator:
 
 @dataclass(frozen=True)
 class Run:
-    """Time series of a gait run, sampled once per ``sample_every_s``."""
+    """Time series of a gait run, sampled once per ``sample_every_s``, and its summary."""
 
     time_s: np.ndarray
     frame_x_m: np.ndarray
     shuttle_u_m: np.ndarray
+    pad_levels: np.ndarray
+    """(n, 3): front, middle, rear."""
     summary: dict
+
+
+@dataclass(frozen=True)
+class _Gap:
+    """The gap scene's ceiling: its id, its far edge (m) and the robot's rearmost point (m,
+    relative to the frame position)."""
+
+    ceiling_id: int
+    far_edge_m: float
+    rear_offset_m: float
+
+    @classmethod
+    def of(cls, sim: Simulator) -> _Gap:
+        model, data = sim.model, sim.data
+        ceiling = model.geom("ceiling").id
+        rear = model.geom("pad_rear_geom").id
+        return cls(
+            ceiling_id=ceiling,
+            far_edge_m=float(data.geom_xpos[ceiling, 0] + model.geom_size[ceiling, 0]),
+            rear_offset_m=float(data.geom_xpos[rear, 0] - model.geom_size[rear, 0] - sim.frame_x_m),
+        )
+
+    def touched(self, data) -> bool:
+        """Whether any active contact involves the ceiling."""
+        return bool(np.any(data.contact.geom[: data.ncon] == self.ceiling_id))
 
 
 def simulate(
@@ -215,45 +320,76 @@ def simulate(
     *,
     frequency: float,
     cycles: int = 4,
-    reverse: bool = False,
-    actuator_delay_s: float = 0.0,
-    bias_m: float = 4e-3,
-    timestep: float | None = None,
-    integrator: str | None = None,
+    controller: Callable[[float, Simulator], Voltages] | None = None,
     sample_every_s: float = 1e-3,
+    **overrides,
 ) -> Run:
-    """Run the Fig. 9c gait for ``cycles`` cycles and summarise the crawl.
+    """Run the Fig. 9c gait (or ``controller``) for ``cycles`` cycles and summarise the crawl.
 
-    Speed and stride are measured over whole cycles with the first left out (start-up).
+    Args:
+        scenario: A name of :data:`SCENARIOS`.
+        frequency: Gait frequency (Hz); a cycle must span at least 100 timesteps.
+        cycles: Whole cycles to run (>= 2); the first is left out of the summary (start-up).
+        controller: ``controller(time_s, simulator) -> Voltages`` replacing the gait; the
+            gait overrides are then not allowed. Default :class:`~bistable_robot.gait.Gait`.
+        sample_every_s: Sampling interval of the returned time series (s).
+        **overrides: Any of :data:`OVERRIDES`: the simulator's ``bias_m``,
+            ``pad_engage_time_s``, ``pad_release_time_s``, ``timestep``, ``integrator`` and
+            the gait's fields (``actuator_voltage_v``, ``pad_voltage_v``, ``phase_split``,
+            ``reverse``, ``actuator_delay_s``).
 
     Returns:
-        :class:`Run` with ``summary`` keys ``scenario``, ``frequency_hz``, ``speed_mm_s``,
-        ``stride_mm``, ``shuttle_stroke_mm``, ``cycles``, ``timestep``, ``integrator``,
-        ``bias_m``, ``reverse``, ``actuator_delay_s``.
+        :class:`Run`. ``summary`` holds ``scenario``, ``frequency_hz``, ``speed_mm_s`` (mean
+        speed along the crawl axis +x over whole cycles), ``stride_mm`` (mean advance per
+        cycle), ``shuttle_stroke_mm`` (mean peak-to-peak shuttle travel relative to the
+        frame), ``crossed`` and ``touched_ceiling`` (gap scene: the robot's rearmost point
+        passed the ceiling's far edge by the end of the run; the ceiling was touched at a
+        sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes:
+        some cycle ended lower than it began; the largest drop below the highest point
+        reached), ``cycles``, ``timestep``, ``integrator`` and ``overrides`` (the settings
+        that differ from the defaults).
     """
-    if int(cycles) != cycles or cycles < 2:
+    for key in overrides:
+        if key not in OVERRIDES:
+            raise unknown_name("override", key, OVERRIDES)
+    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 2:
         raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
-    gait = Gait(frequency_hz=frequency, reverse=reverse, actuator_delay_s=actuator_delay_s)
-    with Simulator(scenario, bias_m=bias_m, timestep=timestep, integrator=integrator) as sim:
+    gait_args = {k: v for k, v in overrides.items() if k in GAIT_OVERRIDES}
+    sim_args = {k: v for k, v in overrides.items() if k in SIMULATOR_OVERRIDES}
+    gait = Gait(frequency_hz=frequency, **gait_args)
+    if controller is None:
+        controller = gait
+    elif gait_args:
+        raise ValueError(f"gait overrides {sorted(gait_args)} cannot be combined with a controller")
+    if scenario not in SCENARIOS:
+        raise unknown_name("scenario", scenario, SCENARIOS)
+    with Simulator(scenario, **sim_args) as sim:
         dt = sim.model.opt.timestep
-        steps_per_cycle = round(gait.period_s / dt)
-        if abs(steps_per_cycle * dt - gait.period_s) > 1e-9 * gait.period_s:
+        if gait.period_s < 100 * dt:
             raise ValueError(
-                f"frequency={frequency!r} Hz: its period {gait.period_s:g} s is not a whole number of "
-                f"timesteps ({dt:g} s)"
+                f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
+                f"least 100 steps, so frequency <= {0.01 / dt:g} Hz"
             )
+        # Cycle c ends at the step nearest to (c + 1) T: within dt / 2 of the true boundary.
+        cycle_ends = [round((c + 1) * gait.period_s / dt) for c in range(int(cycles))]
+        gap = _Gap.of(sim) if scenario == "gap-acrylic" else None
+        touched_ceiling = False
         every = max(1, round(sample_every_s / dt))
-        times, xs, us, cycle_x, strokes = [], [], [], [sim.frame_x_m], []
-        for _cycle in range(int(cycles)):
+        times, xs, us, levels, cycle_x, strokes = [], [], [], [], [sim.frame_x_m], []
+        for cycle, end in enumerate(cycle_ends):
             lo, hi = math.inf, -math.inf
-            for k in range(steps_per_cycle):
-                sim.step(gait(sim.data.time))
+            for k in range(end - (cycle_ends[cycle - 1] if cycle else 0)):
+                sim.step(controller(sim.data.time, sim))
                 u = sim.shuttle_u_m
                 lo, hi = min(lo, u), max(hi, u)
                 if k % every == 0:
                     times.append(sim.data.time)
                     xs.append(sim.frame_x_m)
                     us.append(u)
+                    levels.append(sim.pad_levels)
+                    if gap is not None:
+                        touched_ceiling = touched_ceiling or gap.touched(sim.data)
+            sim.check_warnings()
             cycle_x.append(sim.frame_x_m)
             strokes.append(hi - lo)
         advance = np.diff(cycle_x)[1:]
@@ -263,11 +399,18 @@ def simulate(
             "speed_mm_s": float(np.mean(advance) * frequency * 1e3),
             "stride_mm": float(np.mean(advance) * 1e3),
             "shuttle_stroke_mm": float(np.mean(strokes[1:]) * 1e3),
-            "cycles": int(cycles),
-            "reverse": reverse,
-            "actuator_delay_s": actuator_delay_s,
-            "bias_m": bias_m,
-            "timestep": dt,
-            "integrator": mujoco.mjtIntegrator(sim.model.opt.integrator).name[len("mjINT_") :].lower(),
         }
-    return Run(np.array(times), np.array(xs), np.array(us), summary)
+        if gap is not None:
+            summary["crossed"] = sim.frame_x_m + gap.rear_offset_m > gap.far_edge_m
+            summary["touched_ceiling"] = touched_ceiling
+        if scenario in VERTICAL_SCENARIOS:
+            x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out
+            summary["slid_back"] = bool(np.any(advance < 0.0))
+            summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
+        summary |= {
+            "cycles": int(cycles),
+            "timestep": dt,
+            "integrator": sim.settings_text().rsplit(" ", 1)[1],
+            "overrides": dict(overrides),
+        }
+    return Run(np.array(times), np.array(xs), np.array(us), np.array(levels), summary)

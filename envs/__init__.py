@@ -1,6 +1,59 @@
-"""Gymnasium environments, installed as ``bistable_robot.envs``.
+"""Gymnasium environments of the crawler, installed as ``bistable_robot.envs``.
 
-The environments arrive with issue 5; the folder exists now so that the package layout
-of the design card (``envs/`` at the top level, mapped to an import name that cannot
-collide in site-packages) is fixed from the start and tested in the wheel.
+``envs/`` sits at the top level of the source tree (design card) and installs under an import
+name that cannot collide in site-packages. Gymnasium 1.x discovers no entry points, so the ids
+exist only once :func:`register_envs` has run (``bistable_robot/__init__.py`` calls it)::
+
+    import gymnasium as gym
+    import bistable_robot.envs
+
+    bistable_robot.envs.register_envs()
+    env = gym.make("BistableRobot/HorizontalPaper-v0", render_mode="rgb_array")
+
+This module imports only gymnasium; MuJoCo and the simulator load when an env is made.
 """
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+NAMESPACE = "BistableRobot"
+
+ENV_IDS = {
+    "horizontal-paper": f"{NAMESPACE}/HorizontalPaper-v0",
+    "horizontal-acrylic": f"{NAMESPACE}/HorizontalAcrylic-v0",
+    "vertical-acrylic": f"{NAMESPACE}/VerticalAcrylic-v0",
+    "gap-acrylic": f"{NAMESPACE}/GapAcrylic-v0",
+    "vertical-acrylic-payload": f"{NAMESPACE}/VerticalAcrylicPayload-v0",
+}
+"""Scenario name (:data:`bistable_robot.simulator.SCENARIOS`) -> gymnasium id."""
+
+ENTRY_POINT = "bistable_robot.envs.crawler_env:CrawlerEnv"
+
+MAX_EPISODE_STEPS = 2000
+"""TimeLimit of every id: 20 s at the default control period of 10 ms (the env's own
+``max_episode_seconds`` default is the same 20 s)."""
+
+
+def register_envs() -> list[str]:
+    """Register one id per scenario under ``BistableRobot/``; idempotent.
+
+    An id already in the registry is left as it is, so a second call (or a re-import) emits
+    no "overriding environment" warning.
+
+    Returns:
+        The ids, in :data:`ENV_IDS` order.
+    """
+    for scenario, env_id in ENV_IDS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point=ENTRY_POINT,
+            kwargs={"scenario": scenario},
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )
+    return list(ENV_IDS.values())
+
+
+__all__ = ["ENTRY_POINT", "ENV_IDS", "MAX_EPISODE_STEPS", "NAMESPACE", "register_envs"]

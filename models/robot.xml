@@ -1,23 +1,39 @@
 <!--
-  Bi-stable thin soft crawler with the Bi-DEA shuttle actuator of user type, driven by the
-  Python callbacks of bistable_robot (mjcb_act_gain / mjcb_act_bias / mjcb_act_dyn).
-  Compiles without callbacks installed; cannot be stepped meaningfully without them (use
-  robot_builtin.xml for that). Bodies and pads: robot_core.xml.
+  Bi-stable thin soft crawler with the Bi-DEA shuttle actuator and the pads' adhesion lag of
+  user type, driven by the Python callbacks of bistable_robot.simulator (mjcb_act_bias,
+  mjcb_act_dyn). Compiles without callbacks installed; cannot be stepped meaningfully without
+  them (use robot_builtin.xml for that). Bodies and pads: robot_core.xml.
 -->
 <mujoco model="bistable_crawler">
   <compiler angle="radian" autolimits="true"/>
   <include file="robot_core.xml"/>
   <actuator>
-    <!-- Bi-DEA on the shuttle. ctrl: signed, normalised voltage of the two sectors,
-         +1 = 4 kV on Sector II, -1 = 4 kV on Sector I (one sector on at a time, Fig. 9c).
-         act[0:4]: the four internal (dashpot) stretches of the elastomer's network B,
-         (xi_x, xi_y) of Sector I then of Sector II, so they are part of the state (reset,
-         saved, restored with it). The whole force, F_D - F_M, is the bias callback's: the gain
-         is fixed at 0, because MuJoCo multiplies a gain by the LAST activation element only
-         (FIELD_NOTES 3.3). With dyntype user and actdim > 1 the act_dyn return is ignored: the
-         callback writes d.act_dot itself. User forces are explicit under implicitfast
-         (FIELD_NOTES 3.4). -->
+    <!-- Bi-DEA on the shuttle. ctrl: Sector II voltage / 4 kV (Sector I's is the ctrl of
+         "sector_i" below). act[0:4]: the four internal (dashpot) stretches of the
+         elastomer's network B, (xi_x, xi_y) of Sector I then of Sector II, so they are part
+         of the state (reset, saved, restored with it). The whole force, F_D - F_M, is the
+         bias callback's: the gain is fixed at 0, because MuJoCo multiplies a gain by the
+         LAST activation element only (FIELD_NOTES 3.3). With dyntype user and actdim > 1
+         the act_dyn return is ignored: the callback writes d.act_dot itself. User forces
+         are explicit under implicitfast (FIELD_NOTES 3.4). -->
     <general name="shuttle" joint="shuttle_slide" gaintype="fixed" gainprm="0" biastype="user"
-             dyntype="user" actdim="4" ctrlrange="-1 1"/>
+             dyntype="user" actdim="4" ctrlrange="0 1"/>
+    <!-- Sector I voltage / 4 kV. No force of its own (gain 0, no bias): it only carries the
+         second sector's control into MjData, where the shuttle's bias callback reads it, so
+         both sectors can be driven at once (a controller's choice; the paper's gait never
+         does). -->
+    <general name="sector_i" joint="shuttle_slide" gaintype="fixed" gainprm="0" ctrlrange="0 1"/>
+    <!-- Pads. ctrl: the steady adhesion level (V / 2.5 kV)^2 the pad is driven towards;
+         act: the adhesion level it has reached, which sets the force (gain x act). The
+         dyn callback moves act towards ctrl with the engage time constant while rising and
+         the release time constant while falling (pad.py: 63 ms / 0.32 s, literature
+         geometric means), using the exact-exponential rate (FIELD_NOTES 3.5), so the lag is
+         part of MuJoCo's state. -->
+    <general name="pad_front_adhesion" class="pad_adhesion" body="pad_front" dyntype="user"
+             actlimited="true" actrange="0 4"/>
+    <general name="pad_middle_adhesion" class="pad_adhesion" body="pad_middle" dyntype="user"
+             actlimited="true" actrange="0 4"/>
+    <general name="pad_rear_adhesion" class="pad_adhesion" body="pad_rear" dyntype="user"
+             actlimited="true" actrange="0 4"/>
   </actuator>
 </mujoco>

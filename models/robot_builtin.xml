@@ -19,5 +19,9 @@
          viscoelastic and slow; this stand-in only has to be tame. -->
     <position name="shuttle" joint="shuttle_slide" kp="400" kv="2" timeconst="0.05"
               ctrlrange="-0.002175 0.002175" forcerange="-0.4 0.4"/>
+    <!-- Pads with no lag: ctrl is the adhesion level itself, (V / 2.5 kV)^2. -->
+    <general name="pad_front_adhesion" class="pad_adhesion" body="pad_front"/>
+    <general name="pad_middle_adhesion" class="pad_adhesion" body="pad_middle"/>
+    <general name="pad_rear_adhesion" class="pad_adhesion" body="pad_rear"/>
   </actuator>
 </mujoco>

@@ -1,6 +1,6 @@
 <!--
-  Bi-stable thin soft crawling robot: bodies, pads and pad actuators shared by robot.xml
-  (user-type shuttle actuator, for the Bi-DEA callbacks) and robot_builtin.xml (built-in
+  Bi-stable thin soft crawling robot: bodies, pads and sensors shared by robot.xml
+  (user-type shuttle and pad actuators, for the callbacks) and robot_builtin.xml (built-in
   position servo on the shuttle). Not a model on its own: include robot.xml or
   robot_builtin.xml. SI units (m, kg, s, N), angles in radians.
 
@@ -100,12 +100,14 @@
       <pair condim="3" friction="0.448 0.448 0.005 0.0001 0.0001" solref="0.001 1"
             solimp="0.99 0.9999 0.0001 0.5 2" margin="0" gap="0.0005"/>
     </default>
-    <!-- EA-pad adhesion: gain = EA normal force at ctrl = 1 (1.2248 N at the 2.5 kV
-         reference, data/calibration.json "ea_force_at_reference_n"); ctrl is the squared
-         voltage ratio (V / 2.5 kV)^2, adhesion being electrostatic. Divided equally among
-         the pad's contacts. -->
+    <!-- EA-pad adhesion: body transmission (MuJoCo's adhesion: a normal force divided
+         equally among the pad's contacts), gain = EA normal force at adhesion level 1
+         (1.2248 N at the 2.5 kV reference, data/calibration.json "ea_force_at_reference_n").
+         The level is (V / 2.5 kV)^2, adhesion being electrostatic; 4 = 5 kV, the pad's
+         highest voltage (pad.py PadParams.max_voltage_v). robot.xml and robot_builtin.xml
+         each declare the three actuators, with and without the engage/release lag. -->
     <default class="pad_adhesion">
-      <adhesion gain="1.2248085368138242" ctrlrange="0 1"/>
+      <general gainprm="1.2248085368138242" ctrlrange="0 4"/>
     </default>
   </default>
 
@@ -146,9 +148,15 @@
       <!-- Shuttle: 8 x 8 mm, slides along the crawl axis in the frame plane. q = 0 is the
            bonded (membrane-neutral) position. range +-10 mm: wider than any stroke the
            actuator law allows (a full snap is about 1.55 h = 6.2-7 mm), so the joint limit
-           never shapes a stroke; the links' own stiffening stops the shuttle first. -->
+           never shapes a stroke. bistable_robot.simulator narrows it to where the links
+           resist with 0.5 N past their outer stable states (LINK_STOP_FORCE_N: the links'
+           stiff tension and taut regions become this implicit limit). solreflimit 1 ms,
+           critically damped, and solimplimit 0.99-0.9999 over 0.1 mm (as the pad contacts):
+           a stiff stop (the defaults let a snapping shuttle sink millimetres into it),
+           4 steps of 0.25 ms. -->
       <body name="shuttle" pos="0 0 0.00065">
-        <joint name="shuttle_slide" type="slide" axis="1 0 0" range="-0.01 0.01"/>
+        <joint name="shuttle_slide" type="slide" axis="1 0 0" range="-0.01 0.01"
+               solreflimit="0.001 1" solimplimit="0.99 0.9999 0.0001 0.5 2"/>
         <inertial pos="0 0 0" mass="8.0e-5" diaginertia="4.3e-10 4.3e-10 8.5e-10"/>
         <geom name="shuttle_visual" class="shuttle_visual" type="box"
               size="0.004 0.004 0.00056"/>
@@ -166,12 +174,6 @@
       </body>
     </body>
   </worldbody>
-
-  <actuator>
-    <adhesion name="pad_front_adhesion" class="pad_adhesion" body="pad_front"/>
-    <adhesion name="pad_middle_adhesion" class="pad_adhesion" body="pad_middle"/>
-    <adhesion name="pad_rear_adhesion" class="pad_adhesion" body="pad_rear"/>
-  </actuator>
 
   <sensor>
     <jointpos name="shuttle_pos" joint="shuttle_slide"/>

@@ -48,9 +48,10 @@
   <actuator>
     <!-- drag: kp 2000 N/m, so the 0.4 N peak mechanism force lags 0.2 mm behind the
          target; kv 1 N s/m, overdamped for the 0.1 g shuttle (implicit under implicitfast);
-         forcerange +-1 N, 2.5 x the Bi-DEA's 0.4 N. ctrl: target shuttle position, m; ramp
-         it at 1e-4 m/s (0.1 mm/s). -->
-    <position name="drag" joint="shuttle_slide" kp="2000" kv="1" ctrlrange="-0.005 0.005"
+         forcerange +-1 N, 2.5 x the Bi-DEA's 0.4 N. ctrl: target shuttle position, m, in
+         the joint's coordinate (q = 0 at the bonded state a5, q = +a5 at the as-cut state a1
+         for the bond at a5); ramp it at 1e-4 m/s (0.1 mm/s). Range +-10 mm, the joint's. -->
+    <position name="drag" joint="shuttle_slide" kp="2000" kv="1" ctrlrange="-0.01 0.01"
               forcerange="-1 1"/>
   </actuator>
   <sensor>

@@ -1,7 +1,9 @@
 <mujoco model="gap-acrylic">
   <!-- A 4 mm narrow gap on acrylic (paper Sec. IV-B, Fig. 10b): a ceiling box 4 mm over the
-       substrate, for x from 0.05 to 0.11 m, ahead of the robot (front pad edge at 0.036 m);
-       crossed once the frame's rear edge passes 0.11 m. -->
+       substrate, 10 mm long (x from 0.037 to 0.047 m), starting 1 mm ahead of the robot's
+       front pad edge (0.036 m at home). Crossed once the robot's rearmost point (the rear
+       pad's edge, 0.036 m behind the frame centre) passes 0.047 m: 83 mm of travel, the
+       robot's whole 72 mm length through the section. Short, so a test can cross it. -->
   <include file="robot.xml"/>
   <!-- timestep 0.25 ms: FIELD_NOTES 3.11 (crawl prototype against a 0.05 ms run: 0.5 ms
        +3 %, 0.2 ms +0.7 %, 2 ms blew up); 4 steps per 1 ms pad-contact time constant.
@@ -33,9 +35,9 @@
     <!-- Ceiling: bottom face at z = 4 mm (clearance 4 mm over the 1.2 mm robot). It touches
          frame/shuttle geoms (conaffinity 2); pads are under the frame and never reach it,
          and their 0.5 mm contact gap keeps the ceiling out of their adhesion. -->
-    <geom name="ceiling" type="box" size="0.03 0.05 0.002" pos="0.08 0 0.006"
+    <geom name="ceiling" type="box" size="0.005 0.05 0.002" pos="0.042 0 0.006"
           contype="0" conaffinity="2" rgba="0.7 0.85 0.95 0.4" friction="0.4 0.005 0.0001"/>
-    <camera name="gap_side" pos="0.08 -0.2 0.003" xyaxes="1 0 0 0 0 1" fovy="20"/>
+    <camera name="gap_side" pos="0.042 -0.2 0.003" xyaxes="1 0 0 0 0 1" fovy="20"/>
   </worldbody>
   <contact>
     <!-- pad/substrate friction: acrylic 0.40, literature prior (bistable_robot/pad.py SUBSTRATES) -->

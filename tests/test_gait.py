@@ -6,7 +6,7 @@ from bistable_robot.gait import Gait, Voltages
 
 
 def test_forward_gait_is_the_table_of_fig_9c():
-    gait = Gait(frequency_hz=1.0, actuator_voltage_v=4000.0, pad_voltage_v=2500.0)
+    gait = Gait(frequency_hz=1.0, actuator_voltage_v=4000.0, pad_voltage_v=2500.0, actuator_delay_s=0.0)
     # 0 .. T/2: Sector II and the outer pads on; T/2 .. T: Sector I and the middle pad on.
     assert gait(0.1) == Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
     assert gait(0.6) == Voltages(sector_i=4000.0, sector_ii=0.0, outer_pads=0.0, middle_pad=2500.0)
@@ -22,8 +22,10 @@ def test_reverse_swaps_the_pads_only():
 
 
 def test_phase_split_moves_the_switch():
-    gait = Gait(frequency_hz=0.5, phase_split=0.25)  # T = 2 s, switch at 0.5 s
-    assert gait(0.49).sector_ii > 0.0 and gait(0.51).sector_i > 0.0
+    gait = Gait(frequency_hz=0.5, phase_split=0.25)  # T = 2 s, pads switch at 0.5 s
+    assert gait(0.49).outer_pads > 0.0 and gait(0.51).middle_pad > 0.0
+    delay = gait.actuator_delay_s  # the sectors follow one pad engage time later
+    assert gait(0.49 + delay).sector_ii > 0.0 and gait(0.51 + delay).sector_i > 0.0
     assert gait.phase(3.0) == pytest.approx(0.5)
 
 
@@ -52,4 +54,4 @@ def test_actuator_delay_shifts_only_the_sectors():
     assert gait(0.55) == Voltages(0.0, 4000.0, 0.0, 2500.0)  # pads switched, sectors not yet
     assert gait(0.65) == Voltages(4000.0, 0.0, 0.0, 2500.0)
     with pytest.raises(ValueError, match="actuator_delay_s"):
-        Gait(frequency_hz=1.0, actuator_delay_s=1.0)
+        Gait(frequency_hz=1.0, actuator_delay_s=0.5)  # must be shorter than the shorter step

@@ -52,6 +52,11 @@ def _home(model: mujoco.MjModel) -> mujoco.MjData:
     return data
 
 
+def _hold_all_pads(model, data):
+    for pad in PADS:
+        data.ctrl[model.actuator(f"{pad}_adhesion").id] = 1.0
+
+
 def _run(model, data, seconds):
     for _ in range(round(seconds / model.opt.timestep)):
         mujoco.mj_step(model, data)
@@ -172,7 +177,8 @@ def test_adhesion_gain_is_calibrated_ea_force():
     for pad in PADS:
         act = model.actuator(f"{pad}_adhesion")
         assert act.gainprm[0] == pytest.approx(_calibration()["ea_force_at_reference_n"], rel=1e-9)
-        np.testing.assert_array_equal(act.ctrlrange, [0.0, 1.0])
+        # level (V / 2.5 kV)^2 up to the pad's 5 kV maximum
+        np.testing.assert_array_equal(act.ctrlrange, [0.0, (5000.0 / 2500.0) ** 2])
 
 
 def _settled():
@@ -253,9 +259,14 @@ def test_gap_clearance_and_robot_thickness():
     thickness = max(tops) - substrate_z
     assert thickness == pytest.approx(1.2e-3, abs=1e-6)
     assert thickness < clearance
-    # The ceiling spans a section ahead of the robot, which it must cross.
+    # The ceiling spans a section ahead of the robot (the front pad's edge at 0.036 m), which
+    # it must cross.
     lo = data.geom_xpos[ceiling, 0] - model.geom_size[ceiling, 0]
-    assert lo > 0.04
+    front = (
+        data.geom_xpos[model.geom("pad_front_geom").id, 0]
+        + model.geom_size[model.geom("pad_front_geom").id, 0]
+    )
+    assert lo > front
 
 
 def test_blocked_shuttle_holds_the_servo_force():
@@ -299,7 +310,7 @@ def test_gait_advances_a_stroke_per_cycle(scene, min_ratio):
     # robot must advance nearly a stroke per cycle; a shared-load model crawls ~1 %.
     model = _load(scene)
     data = _home(model)
-    data.ctrl[:3] = 1.0  # hold on while settling (vertical scenes would fall)
+    _hold_all_pads(model, data)  # hold on while settling (vertical scenes would fall)
     _run(model, data, 0.1)
     x0 = data.body("frame").xpos[0]
     _crawl(model, data, 1.0, 2)
@@ -331,7 +342,7 @@ def test_adhesion_pulls_a_lifted_robot_back_across_the_contact_gap():
     mujoco.mj_forward(model, data)
     assert data.ncon == 12  # 4 corners per pad, detected across the gap
     assert all(c.efc_address == -1 for c in data.contact[: data.ncon])
-    data.ctrl[:3] = 1.0
+    _hold_all_pads(model, data)
     _run(model, data, 0.05)
     assert abs(data.body("frame").xpos[2]) < 2e-5
     normal = _pad_normal_forces(model, data)

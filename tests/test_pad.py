@@ -8,7 +8,6 @@ import pytest
 from bistable_robot.pad import (
     PadParams,
     adhesion_level_rate,
-    advance_adhesion_level,
     ea_normal_force,
     steady_adhesion_level,
     substrate,
@@ -81,12 +80,3 @@ def test_bad_voltage_and_substrate_are_rejected():
         ea_normal_force(1e5)
     with pytest.raises(ValueError, match="allowed"):
         substrate("glass")
-
-
-@pytest.mark.parametrize(("level", "volts"), [(0.0, 2500.0), (1.0, 0.0), (0.3, 1800.0), (0.9, 1000.0)])
-def test_scalar_pad_update_equals_the_pad_law(level, volts):
-    params, dt = PadParams(), 2.5e-4
-    expected = level + dt * float(adhesion_level_rate(level, volts, params, timestep_s=dt))
-    assert advance_adhesion_level(level, volts, params, dt) == pytest.approx(expected, rel=1e-13, abs=1e-16)
-    with pytest.raises(ValueError, match="voltage_v"):
-        advance_adhesion_level(level, -1.0, params, dt)

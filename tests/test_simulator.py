@@ -1,6 +1,6 @@
 """The MuJoCo glue: callbacks per model, state in the activations, failures raise.
 
-Gait runs are not tested for crawling here yet (issue 3 is open: see the module docstring).
+Gait runs (crawling, climbing, the gap, the benches) are in test_crawl.py.
 """
 
 import numpy as np
@@ -86,24 +86,10 @@ def test_unknown_scenario_lists_the_known_ones():
         Simulator("ceiling-paper")
 
 
-def test_simulate_refuses_a_period_that_is_not_whole_steps_and_too_few_cycles():
+def test_simulate_refuses_a_frequency_the_timestep_cannot_resolve_and_too_few_cycles():
     from bistable_robot.simulator import simulate
 
     with pytest.raises(ValueError, match="frequency"):
-        simulate("horizontal-paper", frequency=0.3, cycles=2, timestep=7e-4)
+        simulate("horizontal-paper", frequency=20.0, cycles=2, timestep=1e-3, actuator_delay_s=0.0)
     with pytest.raises(ValueError, match="cycles"):
         simulate("horizontal-paper", frequency=1.0, cycles=1)
-
-
-def test_delayed_gait_walks_forward_and_its_reverse_walks_backward():
-    """With the sector voltages 0.1 s behind the pads (the pads engage before the shuttle
-    moves), the forward gait advances by its own stroke (no slip) and the reverse gait goes
-    back. The paper's simultaneous switching does not walk forward yet (issue 3, open)."""
-    from bistable_robot.simulator import simulate
-
-    kwargs = {"frequency": 0.5, "cycles": 3, "timestep": 1e-4, "actuator_delay_s": 0.1}
-    forward = simulate("horizontal-paper", **kwargs).summary
-    backward = simulate("horizontal-paper", reverse=True, **kwargs).summary
-    assert forward["stride_mm"] > 2.0
-    assert forward["stride_mm"] == pytest.approx(forward["shuttle_stroke_mm"], rel=0.02)
-    assert backward["stride_mm"] < -0.5

@@ -1,0 +1,400 @@
+"""Gymnasium environment of the bi-stable crawler: one :class:`~bistable_robot.simulator.Simulator`
+behind gymnasium's :class:`~gymnasium.envs.mujoco.mujoco_env.MujocoEnv`.
+
+The model must come from a :class:`Simulator`, because the robot's actuator callbacks are
+registered (per model, :mod:`bistable_robot.mjcb`) on that very ``MjModel`` object: a model
+that MujocoEnv compiled itself would have no callbacks (its user forces would read as zero)
+and compiling it while callbacks are installed fails (FIELD_NOTES 3, trap 2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+
+from bistable_robot.errors import SimulationError
+from bistable_robot.gait import Voltages
+from bistable_robot.render import choose_gl_backend
+from bistable_robot.simulator import ACTUATOR_REFERENCE_V, SCENARIOS, Simulator, scene_path
+
+ACTION_SCALE_V = (ACTUATOR_REFERENCE_V, ACTUATOR_REFERENCE_V, 2500.0, 2500.0)
+"""Volts at action 1 of each action component: Sector I, Sector II (4 kV, the paper's actuator
+voltage), outer pads, middle pad (2.5 kV, the highest voltage of the paper's pad tests, where
+the adhesion level is 1)."""
+
+OBSERVATION_NAMES = (
+    "frame_x_mm",
+    "frame_vx_mm_s",
+    "shuttle_u_mm",
+    "shuttle_du_mm_s",
+    "pad_front_level",
+    "pad_middle_level",
+    "pad_rear_level",
+    "phase_sin",
+    "phase_cos",
+)
+
+MAX_HEIGHT_M = 1e-3
+"""Largest frame height change from the home pose (m) before the robot counts as off the
+substrate: twice the pads' 0.5 mm contact-detection gap (robot_core.xml ``pad_contact``).
+Beyond the gap a pad has no contact, and MuJoCo's adhesion acts only on contacts, so nothing
+can pull the robot back. Gait runs stay within 0.1 mm."""
+
+MAX_TILT_RAD = 0.04
+"""Largest tilt of the frame's normal from the substrate normal (rad): at 0.04 rad an outer pad
+centre, 25 mm from the frame centre, is 1 mm off its seat, again twice the contact gap. Gait
+runs tilt below 0.4 mrad (vertical payload scene)."""
+
+MAX_SPEED_M_S = 10.0
+"""Speed (m/s) of the frame or the shuttle above which the state counts as diverged: five times
+the fastest shuttle snap measured under the gait (1.8 m/s); it also bounds the observation
+space."""
+
+SUBSTRATE_HALF_SIZE_M = 0.5
+"""Half-size of every scene's substrate plane (m); a frame centre beyond it has left it."""
+
+
+class CrawlerEnv(MujocoEnv):
+    """The crawler in one scenario, driven by its four voltages.
+
+    **Action** (``Box([0, 1]^4, float32)``): the four voltages scaled by
+    :data:`ACTION_SCALE_V`: ``[V_A1 / 4 kV, V_A2 / 4 kV, V_P1,3 / 2.5 kV, V_P2 / 2.5 kV]``
+    (Sector I, Sector II, outer pads, middle pad). Pad adhesion goes as ``(V / 2.5 kV)^2``,
+    so action 1 on a pad is its steady level 1 (1.22 N). Actions outside [0, 1] are clipped
+    (the energy cost uses the clipped action). Held constant over one control period.
+
+    **Observation** (``Box``, float64, 9 values), what a controller on the real robot could
+    measure (encoder/camera on the frame and shuttle, pad charge from its drive current, its
+    own clock); lengths in mm and speeds in mm/s so that every entry is O(1):
+
+    ===  ===================  ======  ==========================================================
+    idx  name                 unit    meaning
+    ===  ===================  ======  ==========================================================
+    0    ``frame_x_mm``       mm      frame position along the crawl axis +x (0 at reset)
+    1    ``frame_vx_mm_s``    mm/s    frame velocity along +x
+    2    ``shuttle_u_mm``     mm      shuttle displacement relative to the frame (0 = bonded)
+    3    ``shuttle_du_mm_s``  mm/s    shuttle velocity relative to the frame
+    4-6  ``pad_*_level``      1       adhesion levels front, middle, rear (1 = steady at 2.5 kV)
+    7    ``phase_sin``        1       ``sin(2 pi t f_ref)``, t the episode time (s)
+    8    ``phase_cos``        1       ``cos(2 pi t f_ref)``, ``f_ref = phase_frequency_hz``
+    ===  ===================  ======  ==========================================================
+
+    Bounds: x within the substrate (+-500 mm), u within the shuttle joint range (+-10 mm),
+    speeds within :data:`MAX_SPEED_M_S`, pad levels in [0, 4] (actuator ``actrange``).
+
+    **Reward** per step = ``reward_progress + reward_energy`` with
+    ``reward_progress`` = advance of the frame along +x during the step (mm), so an episode's
+    return of progress is the distance crawled (mm), whatever the control period; and
+    ``reward_energy = -energy_cost_weight * sum(action**2) * dt`` (dt in s), a voltage-squared
+    (electrostatic energy: DEA and pads are capacitors) cost; the Fig. 9c gait holds two of
+    the four at 1, costing ``2 * energy_cost_weight`` per second, against about 1.7 mm/s of
+    progress at 0.5 Hz on paper (measured with :class:`~bistable_robot.envs.reference_policy.GaitPolicy`).
+
+    **Info** (reset and step): ``reward_progress`` (mm), ``reward_energy``, ``x_position`` (m),
+    ``x_velocity`` (m/s), ``shuttle_u`` (m), ``time_s`` (s), ``diverged``, ``off_substrate``;
+    ``error`` (str) only after a divergence.
+
+    **Termination**: the frame's height leaves +-:data:`MAX_HEIGHT_M` of the home pose, it tilts
+    beyond :data:`MAX_TILT_RAD`, or its centre leaves the substrate (``info["off_substrate"]``);
+    on the vertical scenes a robot with no pad adhering falls off the wall this way within
+    about 0.1 s. Or the simulation diverges (a :class:`~bistable_robot.errors.SimulationError`
+    or a ValueError from the actuator callbacks, a MuJoCo warning, a non-finite state or a
+    speed beyond :data:`MAX_SPEED_M_S`), in which case
+    ``info["diverged"]`` is True, ``info["error"]`` says why, the observation is the last valid
+    one and ``reward_progress`` is 0; reset before stepping on. **Truncation** once the
+    episode time reaches ``max_episode_seconds`` (the registered ids also carry a TimeLimit of
+    the same length at the default control period).
+
+    **Reset** restores the whole state, joints AND activations (membrane internal stretches
+    and pad levels, which ``MujocoEnv.set_state`` would leave behind): the home keyframe,
+    relaxed membrane, released pads, time 0. It adds no noise, so every reset is identical;
+    ``seed`` seeds ``np_random`` only, for wrappers or subclasses that want randomness.
+
+    Args:
+        scenario: A name of :data:`bistable_robot.simulator.SCENARIOS`.
+        bias_m, pad_engage_time_s, pad_release_time_s, timestep, integrator: The
+            :class:`~bistable_robot.simulator.Simulator`'s parameters (m, s, s, s, name).
+        control_period_s: Time per env step (s); a whole number of physics timesteps
+            (``frame_skip``). ``metadata["render_fps"]`` is ``round(1 / control_period_s)``.
+        max_episode_seconds: Episode length (s) before truncation; None for no internal limit.
+        energy_cost_weight: Weight of the voltage cost (mm per unit squared action per s).
+        phase_frequency_hz: ``f_ref`` of the phase clock in the observation (Hz).
+        render_mode: None, "rgb_array" or "depth_array" (offscreen). MuJoCo reads its GL
+            backend once, at ``import mujoco``: a headless process must set ``MUJOCO_GL`` or call
+            :func:`bistable_robot.render.choose_gl_backend` before that import, else the
+            constructor raises RuntimeError.
+        width, height: Frame size (pixels).
+        camera_name: A camera of the model: "track" (follows the robot from above and
+            behind) or "side"; the gap scene adds "gap_side".
+    """
+
+    metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 100}  # noqa: RUF012
+
+    def __init__(
+        self,
+        scenario: str = "horizontal-paper",
+        *,
+        bias_m: float = 4e-3,
+        pad_engage_time_s: float | None = None,
+        pad_release_time_s: float | None = None,
+        timestep: float | None = None,
+        integrator: str | None = None,
+        control_period_s: float = 0.01,
+        max_episode_seconds: float | None = 20.0,
+        energy_cost_weight: float = 0.1,
+        phase_frequency_hz: float = 1.0,
+        render_mode: str | None = None,
+        width: int = 320,
+        height: int = 240,
+        camera_name: str = "track",
+    ):
+        if scenario not in SCENARIOS:
+            scene_path(scenario)  # raises the ValueError naming the allowed scenarios
+        if render_mode is not None:
+            if render_mode not in self.metadata["render_modes"]:
+                raise ValueError(f"render_mode={render_mode!r}; allowed: {self.metadata['render_modes']}")
+            # MuJoCo fixes its GL backend at import (FIELD_NOTES 3.10): fail here with a clear
+            # message (set MUJOCO_GL, or call choose_gl_backend() before importing mujoco)
+            # rather than with a FatalError at the first render.
+            choose_gl_backend()
+        positives = (("control_period_s", control_period_s), ("phase_frequency_hz", phase_frequency_hz))
+        for name, value in positives:
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name}={value!r} must be a positive finite number")
+        if not (math.isfinite(energy_cost_weight) and energy_cost_weight >= 0.0):
+            raise ValueError(f"energy_cost_weight={energy_cost_weight!r} must be >= 0")
+        if max_episode_seconds is not None and not max_episode_seconds > 0.0:
+            raise ValueError(f"max_episode_seconds={max_episode_seconds!r} must be > 0 or None")
+        self.scenario = scenario
+        self.energy_cost_weight = float(energy_cost_weight)
+        self.phase_frequency_hz = float(phase_frequency_hz)
+        self.max_episode_seconds = max_episode_seconds
+        # The Simulator is built before MujocoEnv.__init__ because its timestep (the scene's
+        # unless overridden) fixes frame_skip, which MujocoEnv needs as an argument;
+        # _initialize_simulation (called by MujocoEnv.__init__) then hands its model over.
+        self.sim: Simulator | None = Simulator(
+            scenario,
+            bias_m=bias_m,
+            pad_engage_time_s=pad_engage_time_s,
+            pad_release_time_s=pad_release_time_s,
+            timestep=timestep,
+            integrator=integrator,
+        )
+        try:
+            dt = self.sim.model.opt.timestep
+            frame_skip = round(control_period_s / dt)
+            if frame_skip < 1 or abs(frame_skip * dt - control_period_s) > 1e-9 * control_period_s:
+                raise ValueError(
+                    f"control_period_s={control_period_s!r} must be a whole number of timesteps ({dt:g} s)"
+                )
+            # Per instance: gymnasium asserts render_fps == round(1 / dt) for this env's dt.
+            self.metadata = {**type(self).metadata, "render_fps": round(1.0 / (frame_skip * dt))}
+            super().__init__(
+                str(scene_path(scenario)),
+                frame_skip,
+                observation_space=None,
+                render_mode=render_mode,
+                width=width,
+                height=height,
+                camera_name=camera_name,
+            )
+        except BaseException:
+            self.sim.close()  # leave no callbacks registered behind a failed constructor
+            raise
+        self.observation_space = self._make_observation_space()
+        self._resolve_addresses()
+        self._n_steps = 0
+        self._last_obs = self._get_obs()
+
+    # --- MujocoEnv hooks --------------------------------------------------------------------
+
+    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """The Simulator's model and data (its callbacks serve that model), sized for offscreen
+        rendering as MujocoEnv does: the framebuffer only grows, never below the XML's."""
+        if self.sim is None:  # only if a subclass calls MujocoEnv.__init__ without one
+            self.sim = Simulator(self.scenario)
+        model = self.sim.model
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+        return model, self.sim.data
+
+    def _set_action_space(self) -> spaces.Box:
+        # Not the actuators' ctrlrange: the model has 5 actuators (shuttle, sector_i and three
+        # pads), the robot 4 voltages (front and rear pads share one supply).
+        self.action_space = spaces.Box(low=0.0, high=1.0, shape=(4,), dtype=np.float32)
+        return self.action_space
+
+    def _make_observation_space(self) -> spaces.Box:
+        speed_mm_s = MAX_SPEED_M_S * 1e3
+        u_low, u_high = (float(v) * 1e3 for v in self.model.jnt_range[self._joint_id("shuttle_slide")])
+        x_mm = SUBSTRATE_HALF_SIZE_M * 1e3
+        level_high = float(self.model.actuator_actrange[self.model.actuator("pad_front_adhesion").id, 1])
+        low = np.array([-x_mm, -speed_mm_s, u_low, -speed_mm_s, 0.0, 0.0, 0.0, -1.0, -1.0])
+        high = np.array([x_mm, speed_mm_s, u_high, speed_mm_s, level_high, level_high, level_high, 1.0, 1.0])
+        return spaces.Box(low=low, high=high, dtype=np.float64)
+
+    def _joint_id(self, name: str) -> int:
+        return self.model.joint(name).id
+
+    def _resolve_addresses(self) -> None:
+        frame = self._joint_id("frame_free")
+        shuttle = self._joint_id("shuttle_slide")
+        self._frame_qpos = int(self.model.jnt_qposadr[frame])
+        self._frame_dof = int(self.model.jnt_dofadr[frame])
+        self._shuttle_qpos = int(self.model.jnt_qposadr[shuttle])
+        self._shuttle_dof = int(self.model.jnt_dofadr[shuttle])
+        self._pad_act = np.array(
+            [
+                self.model.actuator_actadr[self.model.actuator(f"pad_{name}_adhesion").id]
+                for name in ("front", "middle", "rear")
+            ]
+        )
+        self._home_z = float(self.model.key("home").qpos[self._frame_qpos + 2])
+
+    def reset_model(self) -> np.ndarray:
+        """Home keyframe including act (Simulator.reset); MujocoEnv.reset has already called
+        ``super().reset(seed=seed)`` and ``mj_resetData``."""
+        self._require_open()
+        self.sim.reset()
+        self._n_steps = 0
+        self._last_obs = self._get_obs()
+        return self._last_obs.copy()
+
+    def _get_reset_info(self) -> dict:
+        return self._info(progress=0.0, energy=0.0, diverged=False, off_substrate=False)
+
+    def render(self):
+        """The frame of ``render_mode``: an (height, width, 3) uint8 image, or an (height, width)
+        float32 depth map (MuJoCo's normalised depth buffer, 0 near, 1 far)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called with render_mode=None; make the env with render_mode set")
+            return None
+        # gymnasium's MujocoRenderer makes its GL context current only when it holds two
+        # viewers: with two envs rendering in one process, each render would otherwise draw
+        # into the context of whichever was made or used last (measured: blank frames).
+        self.mujoco_renderer._get_viewer(self.render_mode).make_context_current()
+        return self.mujoco_renderer.render(self.render_mode)
+
+    # --- step ---------------------------------------------------------------------------------
+
+    def step(self, action):
+        self._require_open()
+        a = np.clip(np.asarray(action, dtype=np.float64).reshape(4), 0.0, 1.0)
+        voltages = Voltages(*(float(v) * scale for v, scale in zip(a, ACTION_SCALE_V, strict=True)))
+        x_before = self.sim.frame_x_m
+        error = None
+        try:
+            self.sim.apply(voltages)
+            # One mj_step call for the whole control period: ctrl is held, so this is
+            # Simulator.step repeated frame_skip times without a Python round trip each.
+            mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+            # MuJoCo resets the data itself on a bad acceleration and only counts a warning.
+            self.sim.check_warnings()
+            obs = self._get_obs()
+            if not np.all(np.isfinite(obs)) or not np.all(np.isfinite(self.data.act)):
+                raise SimulationError(f"t={self.data.time:.6g} s: state not finite")
+            speed = max(abs(obs[1]), abs(obs[3])) * 1e-3
+            if speed > MAX_SPEED_M_S:
+                raise SimulationError(
+                    f"t={self.data.time:.6g} s: speed {speed:.3g} m/s beyond {MAX_SPEED_M_S:g} m/s"
+                )
+        except (SimulationError, ValueError) as exc:
+            # ValueError: the elastomer kernel refuses a state beyond its locking stretch, raised
+            # from inside the actuator callback when the state has blown up (measured: NaN
+            # velocities end in "network B stretched to I1 - 3 = inf"). apply() cannot raise
+            # it here, the action being clipped into range.
+            error = f"{type(exc).__name__}: {exc}"
+        self._n_steps += 1
+        energy = -self.energy_cost_weight * float(np.dot(a, a)) * self.dt
+        if error is not None:
+            obs, progress, off = self._last_obs.copy(), 0.0, False
+        else:
+            progress = (self.sim.frame_x_m - x_before) * 1e3
+            off = self._off_substrate()
+            self._last_obs = obs
+            obs = obs.copy()
+        terminated = error is not None or off
+        truncated = (
+            self.max_episode_seconds is not None
+            and self._n_steps * self.dt >= self.max_episode_seconds * (1.0 - 1e-12)
+            and not terminated
+        )
+        info = self._info(progress=progress, energy=energy, diverged=error is not None, off_substrate=off)
+        if error is not None:
+            # The data are invalid after a failed step: report the last valid state instead.
+            info["x_position"] = float(self._last_obs[0]) * 1e-3
+            info["x_velocity"] = float(self._last_obs[1]) * 1e-3
+            info["shuttle_u"] = float(self._last_obs[2]) * 1e-3
+            info["error"] = error
+        return obs, progress + energy, bool(terminated), bool(truncated), info
+
+    # --- observation, info, termination --------------------------------------------------------
+
+    def _get_obs(self) -> np.ndarray:
+        qpos, qvel, act = self.data.qpos, self.data.qvel, self.data.act
+        angle = 2.0 * math.pi * self.phase_frequency_hz * self.data.time
+        return np.array(
+            [
+                qpos[self._frame_qpos] * 1e3,
+                qvel[self._frame_dof] * 1e3,  # free joint: linear velocity in the world frame
+                qpos[self._shuttle_qpos] * 1e3,
+                qvel[self._shuttle_dof] * 1e3,
+                *act[self._pad_act],
+                math.sin(angle),
+                math.cos(angle),
+            ],
+            dtype=np.float64,
+        )
+
+    def frame_tilt_rad(self) -> float:
+        """Angle between the frame's normal and the substrate normal z (rad)."""
+        quat = self.data.qpos[self._frame_qpos + 3 : self._frame_qpos + 7]
+        # z-z entry of the rotation matrix of a unit quaternion (w, x, y, z).
+        _w, x, y, _z = quat / np.linalg.norm(quat)
+        return math.acos(min(1.0, max(-1.0, 1.0 - 2.0 * (x * x + y * y))))
+
+    def _off_substrate(self) -> bool:
+        p = self._frame_qpos
+        x, y, z = self.data.qpos[p : p + 3]
+        return bool(
+            abs(z - self._home_z) > MAX_HEIGHT_M
+            or self.frame_tilt_rad() > MAX_TILT_RAD
+            or max(abs(x), abs(y)) > SUBSTRATE_HALF_SIZE_M
+        )
+
+    def _info(self, *, progress: float, energy: float, diverged: bool, off_substrate: bool) -> dict:
+        return {
+            "reward_progress": float(progress),
+            "reward_energy": float(energy),
+            "x_position": float(self.data.qpos[self._frame_qpos]),
+            "x_velocity": float(self.data.qvel[self._frame_dof]),
+            "shuttle_u": float(self.data.qpos[self._shuttle_qpos]),
+            "time_s": float(self.data.time),
+            "diverged": bool(diverged),
+            "off_substrate": bool(off_substrate),
+        }
+
+    # --- lifetime -------------------------------------------------------------------------------
+
+    _closed = False
+
+    def _require_open(self) -> None:
+        # A closed env's model has no callbacks: stepping it would silently drop the DEA and
+        # pad-lag physics (user forces read as zero), so refuse instead.
+        if self._closed:
+            raise RuntimeError("this CrawlerEnv is closed; make a new one")
+
+    def close(self) -> None:
+        """Close the renderer and unregister the Simulator's callbacks; safe to call twice."""
+        self._closed = True
+        renderer = getattr(self, "mujoco_renderer", None)
+        if renderer is not None:
+            renderer.close()
+            self.mujoco_renderer = None
+        if self.sim is not None:
+            self.sim.close()

@@ -1,0 +1,135 @@
+"""Crawl speeds of the full model: every scenario at 1 Hz, and horizontal-paper at 0.1-2 Hz.
+
+Usage: .venv/bin/python scripts/crawl_report.py [--output-dir docs] [--workers 2]
+
+Runs :func:`bistable_robot.simulate` at the scenes' default settings and writes, as each run
+finishes, one JSON line to ``crawl_report.jsonl`` (nothing computed is lost if it is stopped);
+at the end, ``crawl_report.md`` with the tables. Besides the default gait it runs two
+variants, reported as such and never used to fit anything:
+
+- ``paper-simultaneous``: the paper's Fig. 9c edges taken literally (``actuator_delay_s=0``);
+- ``release-0.1s``: the pads' release time at the low end of the literature range
+  (0.1 s instead of the 0.32 s geometric mean), the sensitivity that decides 1-2 Hz.
+
+Speeds are predictions: only the paper's 1 Hz value (3.33 mm/s, horizontal paper) is printed
+in its text; the other frequencies of its Fig. 11 are read as a trend.
+"""
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import bistable_robot
+from bistable_robot.simulator import SCENARIOS, simulate
+
+PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}
+VARIANTS = {
+    "default": {},
+    "paper-simultaneous": {"actuator_delay_s": 0.0},
+    "release-0.1s": {"pad_release_time_s": 0.1},
+}
+FREQUENCIES_HZ = (0.1, 0.5, 1.0, 2.0)
+
+
+def _cycles(frequency: float) -> int:
+    """Whole cycles per run: 4 (3 measured) at 0.5 Hz and above, 3 below (0.1 Hz: 30 s)."""
+    return 3 if frequency < 0.5 else 4
+
+
+def _run(point: tuple[str, float, str]) -> dict:
+    scenario, frequency, variant = point
+    try:
+        summary = simulate(scenario, frequency=frequency, cycles=_cycles(frequency), **VARIANTS[variant])
+        summary = summary.summary
+    except Exception as error:  # reported in the table, the other points go on
+        summary = {
+            "scenario": scenario,
+            "frequency_hz": frequency,
+            "error": f"{type(error).__name__}: {error}",
+        }
+    return {"variant": variant, **summary}
+
+
+def _points() -> list[tuple[str, float, str]]:
+    points = [(s, 1.0, v) for s in SCENARIOS for v in VARIANTS]
+    points += [("horizontal-paper", f, v) for f in FREQUENCIES_HZ if f != 1.0 for v in VARIANTS]
+    return points
+
+
+def _cell(row: dict, key: str) -> str:
+    return "error" if "error" in row else f"{row[key]:.3f}"
+
+
+def _markdown(rows: list[dict]) -> str:
+    by = {(r["scenario"], r["frequency_hz"], r["variant"]): r for r in rows}
+    lines = [
+        f"# Crawl report (bistable_robot {bistable_robot.__version__})",
+        "",
+        "Made by `scripts/crawl_report.py`; every number is in `crawl_report.jsonl`. Default scene "
+        "settings (0.25 ms, implicitfast, elliptic cone, noslip 3). Speed and stride over whole cycles, "
+        "the first left out; stroke = mean peak-to-peak shuttle travel relative to the frame.",
+        "",
+        "## Every scenario at 1 Hz",
+        "",
+        "| scenario | variant | speed mm/s | stride mm | stroke mm | other |",
+        "|---|---|---|---|---|---|",
+    ]
+    for scenario in SCENARIOS:
+        for variant in VARIANTS:
+            r = by.get((scenario, 1.0, variant))
+            if r is None:
+                continue
+            other = "; ".join(
+                f"{k} {r[k]:.3f}" if isinstance(r[k], float) else f"{k} {r[k]}"
+                for k in ("crossed", "touched_ceiling", "slid_back", "max_slip_mm")
+                if k in r
+            )
+            other = r.get("error", other)
+            lines.append(
+                f"| {scenario} | {variant} | {_cell(r, 'speed_mm_s')} | {_cell(r, 'stride_mm')} | "
+                f"{_cell(r, 'shuttle_stroke_mm')} | {other} |"
+            )
+    lines += [
+        "",
+        "## horizontal-paper against frequency (paper: Fig. 11)",
+        "",
+        "| frequency Hz | paper mm/s | "
+        + " | ".join(f"{v} mm/s (stride, stroke mm)" for v in VARIANTS)
+        + " |",
+        "|---|---|" + "---|" * len(VARIANTS),
+    ]
+    for f in FREQUENCIES_HZ:
+        paper = PAPER_SPEED_MM_S.get(("horizontal-paper", f))
+        cells = []
+        for variant in VARIANTS:
+            r = by.get(("horizontal-paper", f, variant))
+            if r is None or "error" in r:
+                cells.append("error" if r else "")
+            else:
+                cells.append(f"{r['speed_mm_s']:.3f} ({r['stride_mm']:.2f}, {r['shuttle_stroke_mm']:.2f})")
+        lines.append(f"| {f:g} | {paper if paper else 'trend only'} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output-dir", type=Path, default=Path("docs"))
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    args.output_dir.mkdir(parents=True, exist_ok=True)
+    jsonl = args.output_dir / "crawl_report.jsonl"
+    rows = []
+    with ProcessPoolExecutor(args.workers) as pool, jsonl.open("w") as out:
+        futures = [pool.submit(_run, p) for p in _points()]
+        for future in as_completed(futures):
+            row = future.result()
+            rows.append(row)
+            out.write(json.dumps(row) + "\n")
+            out.flush()
+            print(json.dumps(row), flush=True)
+    (args.output_dir / "crawl_report.md").write_text(_markdown(rows))
+
+
+if __name__ == "__main__":
+    main()
