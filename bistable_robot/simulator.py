@@ -61,6 +61,10 @@ diverges at a 0.25 ms step for the 0.1 g shuttle (dt_crit = 2 sqrt(m / k) = 0.2-
 while a joint limit is solved implicitly. 0.5 N is 2.8 times the membrane's blocked force at
 4 kV (0.18 N), so no quasi-static state reaches a stop; only a snap's overshoot does."""
 
+SLID_BACK_M = 1e-6
+"""A climbing cycle that ends more than this (m) below where it began has slid back: 1 um, the
+creep scale of a held pad (models/README.md), so contact noise is not counted."""
+
 INTEGRATORS = {
     name[len("mjINT_") :].lower(): value for name, value in mujoco.mjtIntegrator.__members__.items()
 }
@@ -344,10 +348,10 @@ def simulate(
         cycle), ``shuttle_stroke_mm`` (mean peak-to-peak shuttle travel relative to the
         frame), ``crossed`` and ``touched_ceiling`` (gap scene: the robot's rearmost point
         passed the ceiling's far edge by the end of the run; the ceiling was touched at a
-        sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes:
-        some cycle ended lower than it began; the largest drop below the highest point
-        reached), ``cycles``, ``timestep``, ``integrator`` and ``overrides`` (the settings
-        that differ from the defaults).
+        sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes, after the first
+        cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began; the
+        largest drop below the highest point reached), ``cycles``, ``timestep``,
+        ``integrator`` and ``overrides`` (the settings that differ from the defaults).
     """
     for key in overrides:
         if key not in OVERRIDES:
@@ -405,7 +409,7 @@ def simulate(
             summary["touched_ceiling"] = touched_ceiling
         if scenario in VERTICAL_SCENARIOS:
             x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out
-            summary["slid_back"] = bool(np.any(advance < 0.0))
+            summary["slid_back"] = bool(np.any(advance < -SLID_BACK_M))
             summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
         summary |= {
             "cycles": int(cycles),
