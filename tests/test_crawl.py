@@ -209,3 +209,19 @@ def test_a_diverging_crawl_exits_3_with_one_line(capsys):
     assert main([*argv, "--timestep", "0.002", "--integrator", "euler"]) == 3
     err = capsys.readouterr().err.strip()
     assert "t=" in err and "timestep 0.002" in err and "\n" not in err
+
+
+def test_any_function_of_time_and_state_replaces_the_gait():
+    # A state-feedback controller: outer pads on, Sector II on only once the front pad's
+    # adhesion level (read from the simulator) passes 0.9, i.e. after -tau ln(0.1) = 0.145 s.
+    def controller(time_s, sim):
+        push = 4000.0 if sim.pad_levels[0] > 0.9 else 0.0
+        return Voltages(sector_i=0.0, sector_ii=push, outer_pads=2500.0, middle_pad=0.0)
+
+    run = simulate("horizontal-paper", frequency=1.0, cycles=2, controller=controller)
+    ready = -0.063 * math.log(0.1)
+    before, after = run.time_s < ready - 2e-3, run.time_s > ready + 0.1
+    assert np.all(np.abs(run.shuttle_u_m[before]) < 1e-6)  # nothing moved before the pads held
+    assert np.all(run.shuttle_u_m[after] > 1e-3)  # then the shuttle stroked
+    with pytest.raises(ValueError, match="controller"):
+        simulate("horizontal-paper", frequency=1.0, cycles=2, controller=controller, reverse=True)
