@@ -115,6 +115,33 @@ def _cmd_crawl(args) -> int:
     return 0
 
 
+def _cmd_validate(args) -> int:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from tqdm import tqdm
+
+    from bistable_robot.validation import check_ids, format_table, validate
+
+    ids = check_ids(args.ids.split(",") if args.ids else None)
+    with ProcessPoolExecutor(max_workers=args.workers) as pool, tqdm(desc="runs", file=sys.stderr) as bar:
+
+        def progress(done, total):
+            bar.total = total
+            bar.update(done - bar.n)
+
+        table = validate(ids, executor=pool, progress=progress)
+    print(format_table(table))
+    if args.json:
+        text = json.dumps(table, indent=2)
+        if args.json == "-":
+            print(text)
+        else:
+            from pathlib import Path
+
+            Path(args.json).write_text(text + "\n")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the console script (exposed for tests and docs)."""
     parser = _Parser(
@@ -194,6 +221,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     crawl.set_defaults(run=_cmd_crawl)
+
+    validate = sub.add_parser(
+        "validate",
+        help="the validation table: every quantitative claim of the paper against the simulator",
+        description="Runs the benches and scenes behind each claim (a few minutes on 2 cores) and prints "
+        "one row per claim: paper, simulated, kind (calibration / prediction / trend), error, passed.",
+    )
+    validate.add_argument("--json", metavar="FILE", help="also write the rows as a JSON list (- for stdout)")
+    validate.add_argument("--ids", help="comma-separated row ids to compute (default: all)")
+    validate.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    validate.set_defaults(run=_cmd_validate)
 
     add_render_command(sub)
     return parser

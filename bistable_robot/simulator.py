@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 
 from bistable_robot import mjcb
-from bistable_robot.calibration import calibrated_bidea, calibrated_pad
+from bistable_robot.calibration import calibrated_bidea, calibrated_geometry, calibrated_pad
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Gait, Voltages
@@ -112,7 +112,9 @@ class Simulator:
         self.actuator = calibrated_bidea(bias_m)
         lags = {"engage_time_s": pad_engage_time_s, "release_time_s": pad_release_time_s}
         self.pad = dataclasses.replace(calibrated_pad(), **{k: v for k, v in lags.items() if v is not None})
-        self._kernel = ScalarDEA(self.actuator.material, self.actuator.membrane_geometry)
+        # The I-DEA (no links) is the same membrane with the shuttle centred (calibration.py).
+        membrane_geometry = self.actuator.membrane_geometry if links else calibrated_geometry()
+        self._kernel = ScalarDEA(self.actuator.material, membrane_geometry)
         self._lookup = self.actuator.lookup
         self._d_bonded = self.actuator.bonded_displacement_m
         self._direction = self.actuator.direction

@@ -1,0 +1,623 @@
+"""Parameter sweeps of :func:`~bistable_robot.simulator.simulate`: crawl speed against gait
+frequency and any of its overrides, on any :class:`concurrent.futures.Executor`.
+
+The grid is ``frequencies x product(params values)``. Each point runs in a worker through
+:func:`run_point`, a top-level (picklable) function, so any Executor serves: the default
+:class:`~concurrent.futures.ProcessPoolExecutor` (one process per core), :class:`SerialExecutor`
+(in-process, for tests and debugging), Dask's ``Client.get_executor()`` or loky. Processes,
+not threads: the actuator callbacks are Python, and MuJoCo with Python callbacks on threads
+serialises on the GIL (FIELD_NOTES 3.12).
+
+Results go to a CSV, one row per point, appended (flushed and fsynced) the moment the point
+finishes, so a sweep killed at any time keeps every finished point. A rerun with the same
+output skips the points already in the file (key: scenario, frequency and parameter values;
+not ``cycles``), repairing a partial last line first. A Fig. 11-style PNG (speed in mm/s
+against frequency in Hz, one line per combination of the other parameters) is written next
+to the CSV.
+
+Bad input (unknown scenario or parameter, a frequency that is not finite and > 0, a value a
+point's gait or simulator would refuse) raises ValueError before any point runs; a point
+whose simulation diverges (:class:`~bistable_robot.errors.SimulationError`) gets a row with
+the error message, so the sweep finishes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import csv
+import dataclasses
+import io
+import itertools
+import math
+import multiprocessing
+import numbers
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from bistable_robot.scenes import GAIT_OVERRIDES, OVERRIDES, SCENARIOS, unknown_name
+
+BASE_COLUMNS = ("scenario", "frequency_hz")
+RESULT_COLUMNS = (
+    "speed_mm_s",
+    "stride_mm",
+    "shuttle_stroke_mm",
+    "crossed",
+    "touched_ceiling",
+    "slid_back",
+    "max_slip_mm",
+    "cycles",
+    "timestep",
+    "integrator",
+    "error",
+    "version",
+    "wall_s",
+)
+"""Columns after the parameters. Scene-specific results (``crossed``/``touched_ceiling`` of the
+gap scene, ``slid_back``/``max_slip_mm`` of the vertical ones) are empty elsewhere; ``error``
+is empty unless the point's simulation diverged; ``wall_s`` is the point's wall time (s) in its
+worker; ``version`` the package version the worker ran."""
+
+_SUMMARY_KEYS = RESULT_COLUMNS[:10]
+_FLOAT_COLUMNS = {"frequency_hz", "speed_mm_s", "stride_mm", "shuttle_stroke_mm", "max_slip_mm", "timestep"}
+_FLOAT_COLUMNS |= {"wall_s"}
+_BOOL_COLUMNS = {"crossed", "touched_ceiling", "slid_back"}
+_TEXT_COLUMNS = {"scenario", "integrator", "error", "version"}
+
+LOW_FREQUENCY_HZ = 0.5
+"""Below this frequency (Hz) a point runs 3 cycles by default, else 4 (the first is dropped by
+simulate): a 0.1 Hz cycle is 10 s simulated, about 4 s of wall time."""
+
+MIN_STEPS_PER_CYCLE = 100
+"""simulate() refuses a cycle shorter than this many timesteps; checked here up front."""
+
+
+def default_cycles(frequency_hz: float) -> int:
+    """Cycles a point runs when ``cycles`` is not given: 3 below :data:`LOW_FREQUENCY_HZ`, else 4."""
+    return 3 if frequency_hz < LOW_FREQUENCY_HZ else 4
+
+
+# --- executors ------------------------------------------------------------------------------
+
+
+class SerialExecutor(cf.Executor):
+    """An Executor that runs each call in this process, at ``submit``; for tests and debugging.
+
+    The returned futures are already done (result or exception set), so ``as_completed``
+    yields them in submission order.
+    """
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as error:  # the future carries it, as a pool's would
+            future.set_exception(error)
+        return future
+
+
+def default_executor(workers: int | None = None) -> cf.ProcessPoolExecutor:
+    """A ProcessPoolExecutor of ``workers`` processes (default ``os.cpu_count()``), started by spawn.
+
+    Spawn, not fork: the parent has imported MuJoCo and runs tqdm's monitor thread, and a
+    forked child of a threaded process can inherit held locks; spawned workers also start
+    clean, as Dask's do, so every executor runs the points in the same kind of interpreter.
+    """
+    return cf.ProcessPoolExecutor(
+        max_workers=workers or os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")
+    )
+
+
+# --- the worker -----------------------------------------------------------------------------
+
+
+def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int) -> dict:
+    """Run one grid point and return its row (a dict of :data:`BASE_COLUMNS`, the parameters and
+    :data:`RESULT_COLUMNS`). Runs in a worker: imports the simulator (and MuJoCo) there.
+
+    A :class:`~bistable_robot.errors.SimulationError` becomes the row's ``error`` (one line);
+    anything else propagates.
+    """
+    from bistable_robot import __version__
+    from bistable_robot.errors import SimulationError
+    from bistable_robot.simulator import simulate
+
+    started = time.perf_counter()
+    row = {"scenario": scenario, "frequency_hz": frequency_hz, **params}
+    try:
+        summary = simulate(scenario, frequency=frequency_hz, cycles=cycles, **params).summary
+    except SimulationError as error:
+        row |= {"cycles": cycles, "error": " ".join(str(error).split())}
+    else:
+        row |= {key: summary[key] for key in _SUMMARY_KEYS if key in summary}
+    row |= {"version": __version__, "wall_s": time.perf_counter() - started}
+    return row
+
+
+# --- cells and keys -------------------------------------------------------------------------
+
+
+def _cell(value) -> str:
+    """A CSV cell: floats by repr (round-trips exactly), bools as true/false, None empty."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    # One line per row: a partial last line is then exactly the text after the last newline.
+    return " ".join(str(value).split())
+
+
+def _parse_value(text: str):
+    """A parameter value from text: true/false as bool, a number as float, else the name."""
+    if text.strip().lower() in ("true", "false"):
+        return text.strip().lower() == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text.strip()
+
+
+def _norm(value) -> str:
+    """A value's identity in a point key: 0.004, "0.004" and np.float64(0.004) are one key."""
+    if isinstance(value, str):
+        value = _parse_value(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    return str(value)
+
+
+def _key(scenario: str, frequency_hz, params: Mapping) -> tuple:
+    return (scenario, _norm(frequency_hz), tuple((name, _norm(params[name])) for name in sorted(params)))
+
+
+def _typed(column: str, text: str):
+    """A cell of an existing CSV back as a value of its column's type (None if empty)."""
+    if text == "":
+        return None
+    if column in _TEXT_COLUMNS:
+        return text
+    if column == "cycles":
+        return int(text)
+    if column in _BOOL_COLUMNS:
+        return text == "true"
+    if column in _FLOAT_COLUMNS:
+        return float(text)
+    return _parse_value(text)
+
+
+# --- validation -----------------------------------------------------------------------------
+
+
+def _plain(value):
+    """Numpy scalars as Python ones, for clean pickling and cells."""
+    return value.item() if hasattr(value, "item") and not isinstance(value, str) else value
+
+
+def _check_point(scenario: str, frequency_hz: float, params: dict, scene_dt: float) -> None:
+    """Raise the ValueError a point's simulate() would raise, without running it."""
+    from bistable_robot.calibration import calibrated_mechanism, calibrated_pad
+    from bistable_robot.gait import Gait
+    from bistable_robot.simulator import INTEGRATORS
+
+    Gait(frequency_hz=frequency_hz, **{k: v for k, v in params.items() if k in GAIT_OVERRIDES})
+    if "bias_m" in params:
+        calibrated_mechanism(params["bias_m"])
+    lags = {k: params[f"pad_{k}"] for k in ("engage_time_s", "release_time_s") if f"pad_{k}" in params}
+    if lags:
+        dataclasses.replace(calibrated_pad(), **lags)
+    dt = params.get("timestep", scene_dt)
+    if isinstance(dt, bool) or not isinstance(dt, int | float) or not (math.isfinite(dt) and 0 < dt <= 0.01):
+        raise ValueError(f"timestep={dt!r} is outside the allowed range (0, 0.01] s")
+    if "integrator" in params and str(params["integrator"]).lower() not in INTEGRATORS:
+        raise unknown_name("integrator", params["integrator"], INTEGRATORS)
+    if 1.0 / frequency_hz < MIN_STEPS_PER_CYCLE * dt:
+        raise ValueError(
+            f"frequency={frequency_hz!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
+            f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
+        )
+
+
+def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[float, dict, int]]]:
+    """Validate the whole grid; return the parameter names and the points (frequency, params, cycles)."""
+    if scenario not in SCENARIOS:
+        raise unknown_name("scenario", scenario, SCENARIOS)
+    if isinstance(frequencies, str | bytes) or not isinstance(frequencies, Iterable):
+        raise ValueError(f"frequencies={frequencies!r} must be a list of numbers (Hz)")
+    frequencies = [_plain(f) for f in frequencies]
+    if not frequencies:
+        raise ValueError("frequencies=[] is empty; give at least one frequency (Hz)")
+    for f in frequencies:
+        if isinstance(f, bool) or not isinstance(f, numbers.Real) or not (math.isfinite(f) and f > 0):
+            raise ValueError(
+                f"frequency={f!r} is not allowed; every frequency must be a finite number > 0 Hz"
+            )
+    params = {} if params is None else params
+    if not isinstance(params, Mapping):
+        raise ValueError(f"params={params!r} must be a dict of override name -> list of values")
+    names, value_lists = list(params), {}
+    for name in names:
+        if name not in OVERRIDES:
+            raise unknown_name("param", name, OVERRIDES)
+        values = params[name]
+        if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+            raise ValueError(f"param {name}={values!r} must be a non-empty list of values")
+        value_lists[name] = [_plain(v) for v in values]
+        if not value_lists[name]:
+            raise ValueError(f"param {name}={values!r} must be a non-empty list of values")
+    if cycles is not None and (isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2):
+        raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
+
+    from bistable_robot import mjcb
+    from bistable_robot.simulator import scene_path
+
+    scene_dt = float(mjcb.load_model(scene_path(scenario)).opt.timestep)
+    points, seen = [], set()
+    for f in frequencies:
+        for combo in itertools.product(*(value_lists[n] for n in names)):
+            point = dict(zip(names, combo, strict=True))
+            key = _key(scenario, f, point)
+            if key in seen:
+                continue
+            seen.add(key)
+            try:
+                _check_point(scenario, float(f), point, scene_dt)
+            except ValueError as error:
+                where = ", ".join(f"{k}={v!r}" for k, v in point.items())
+                raise ValueError(
+                    f"sweep point frequency={f!r} Hz{', ' + where if where else ''}: {error}"
+                ) from None
+            points.append((float(f), point, cycles if cycles is not None else default_cycles(f)))
+    return names, points
+
+
+# --- the CSV --------------------------------------------------------------------------------
+
+
+def _atomic_write(path: Path, write: Callable[[str], None] | str) -> None:
+    """Write ``path`` through a temporary file in its folder and ``os.replace``: a reader sees the
+    old file or the new one, never half of one. ``write`` is the text, or a function writing to a
+    given temporary path."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        if isinstance(write, str):
+            with os.fdopen(fd, "w", newline="") as f:
+                f.write(write)
+                f.flush()
+                os.fsync(f.fileno())
+        else:
+            os.close(fd)
+            write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _line(values: Iterable) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow(values)
+    return buffer.getvalue()
+
+
+def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
+    """Prepare ``path`` for appending: create it with ``header``, or read its rows, dropping a
+    partial last line (atomic rewrite). Returns the file's header (its column order, which new
+    rows follow) and its rows as typed dicts.
+
+    Raises:
+        ValueError: The file has other columns (another set of parameters).
+    """
+    text = path.read_text() if path.exists() else ""
+    # A row is appended with one write of one line, so a process killed mid-write leaves at
+    # most the text after the last newline, which is dropped (its point runs again).
+    complete = text[: text.rfind("\n") + 1]
+    rows = list(csv.reader(io.StringIO(complete)))
+    if not rows:
+        _atomic_write(path, _line(header))
+        return header, []
+    existing = rows[0]
+    if sorted(existing) != sorted(header):
+        raise ValueError(
+            f"{path} has the columns {existing}, but this sweep writes {header}: another set of "
+            "parameters; use another output file"
+        )
+    body = rows[1:]
+    if body and len(body[-1]) != len(existing):
+        body = body[:-1]  # a line cut at a quoted newline; cannot happen with _cell, kept for safety
+        complete = _line(existing) + "".join(_line(r) for r in body)
+    if complete != text:
+        _atomic_write(path, complete)
+    return existing, [{c: _typed(c, v) for c, v in zip(existing, r, strict=True)} for r in body]
+
+
+# --- the sweep ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep did: ``rows`` of the whole grid (grid order), points ``ran`` now, ``skipped``
+    (already in the CSV), ``failed`` (rows with an error, of the grid), ``wall_s`` (s), paths."""
+
+    rows: list[dict]
+    ran: int
+    skipped: int
+    failed: int
+    wall_s: float
+    csv_path: Path
+    png_path: Path | None
+
+
+def sweep(
+    scenario: str,
+    frequencies,
+    params: dict[str, list] | None = None,
+    *,
+    output,
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    cycles: int | None = None,
+    progress: bool = True,
+    plot: bool = True,
+) -> SweepResult:
+    """:func:`run_sweep`, returning a :class:`SweepResult` (counts and paths) instead of the rows."""
+    from tqdm import tqdm
+
+    started = time.perf_counter()
+    output = Path(output)
+    if output.suffix.lower() != ".csv":
+        raise ValueError(f"output={str(output)!r} is not allowed; it must be a file name ending in .csv")
+    if workers is not None:
+        if executor is not None:
+            raise ValueError("workers applies to the default executor only; size your executor instead")
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers={workers!r} must be an integer >= 1")
+    names, points = _grid(scenario, frequencies, params, cycles)
+    header = [*BASE_COLUMNS, *names, *RESULT_COLUMNS]
+    output.parent.mkdir(parents=True, exist_ok=True)
+    columns, existing = _open_csv(output, header)
+    done = {_key(r["scenario"], r["frequency_hz"], {n: r[n] for n in names}): r for r in existing}
+    todo = [p for p in points if _key(scenario, p[0], p[1]) not in done]
+    skipped = len(points) - len(todo)
+    # Longest first (simulated time cycles / f): the slow low-frequency points do not end up
+    # alone on one core at the end.
+    todo.sort(key=lambda p: -p[2] / p[0])
+    own = executor is None and bool(todo)
+    if own:
+        executor = default_executor(min(workers or os.cpu_count() or 1, len(todo)))
+    bar = tqdm(total=len(todo), desc=f"sweep {scenario}", unit="point", disable=not progress)
+    futures: list[cf.Future] = []
+    try:
+        with open(output, "a", newline="") as f:
+
+            def record(future: cf.Future) -> None:
+                row = future.result()  # a ValueError or a crashed worker stops the sweep here
+                f.write(_line(_cell(row.get(c)) for c in columns))
+                f.flush()
+                os.fsync(f.fileno())
+                done[_key(scenario, row["frequency_hz"], {n: row[n] for n in names})] = row
+                bar.update()
+
+            pending: set[cf.Future] = set()
+            for freq, point, n in todo:
+                futures.append(executor.submit(run_point, scenario, freq, point, n))
+                pending.add(futures[-1])
+                # Rows of points already finished go out now: an executor that runs calls at
+                # submit (SerialExecutor) would otherwise write nothing until the end.
+                for future in [p for p in pending if p.done()]:
+                    pending.discard(future)
+                    record(future)
+            for future in cf.as_completed(pending):
+                record(future)
+    finally:
+        bar.close()
+        for future in futures:
+            future.cancel()
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
+    rows = [done[_key(scenario, freq, point)] for freq, point, _ in points]
+    png = plot_sweep(output) if plot else None
+    return SweepResult(
+        rows=rows,
+        ran=len(todo),
+        skipped=skipped,
+        failed=sum(1 for r in rows if r.get("error")),
+        wall_s=time.perf_counter() - started,
+        csv_path=output,
+        png_path=png,
+    )
+
+
+def run_sweep(
+    scenario: str,
+    frequencies,
+    params: dict[str, list] | None = None,
+    *,
+    output,
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    cycles: int | None = None,
+    progress: bool = True,
+) -> list[dict]:
+    """Run ``simulate(scenario)`` over ``frequencies x product(params values)`` and write a CSV and a PNG.
+
+    Args:
+        scenario: A name of :data:`~bistable_robot.scenes.SCENARIOS`.
+        frequencies: Gait frequencies (Hz), each finite and > 0.
+        params: Override name (:data:`~bistable_robot.scenes.OVERRIDES`) -> list of values, e.g.
+            ``{"bias_m": [0.004, 0.0045]}`` (m); None for frequency alone.
+        output: Path of the ``.csv``; rows already in it are kept and their points skipped. The
+            PNG is written next to it (same stem).
+        executor: Any :class:`concurrent.futures.Executor` (Dask ``client.get_executor()``, loky,
+            :class:`SerialExecutor`); it is not shut down. Default :func:`default_executor`.
+        workers: Processes of the default executor (default ``os.cpu_count()``).
+        cycles: Cycles per point (>= 2, the first left out); default :func:`default_cycles`.
+        progress: Show a tqdm progress bar (stderr).
+
+    Returns:
+        One dict per grid point, in grid order (frequency-major), with :data:`BASE_COLUMNS`, the
+        parameters and :data:`RESULT_COLUMNS`; the points skipped come from the CSV.
+
+    Raises:
+        ValueError: Bad input, before any point runs; or the CSV has other columns.
+    """
+    return sweep(
+        scenario,
+        frequencies,
+        params,
+        output=output,
+        executor=executor,
+        workers=workers,
+        cycles=cycles,
+        progress=progress,
+    ).rows
+
+
+# --- the figure -----------------------------------------------------------------------------
+
+
+def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
+    """Fig. 11-style plot of a sweep CSV: speed (mm/s) against frequency (Hz), one line with markers
+    per scenario and combination of the other parameters; failed points left out.
+
+    Args:
+        csv_path: A CSV written by :func:`run_sweep`.
+        png_path: Output PNG; default the CSV's path with ``.png``.
+        log_x: Logarithmic frequency axis; default when the frequencies span a factor 5 or more.
+
+    Returns:
+        The PNG's path (written atomically).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    csv_path = Path(csv_path)
+    png_path = csv_path.with_suffix(".png") if png_path is None else Path(png_path)
+    with open(csv_path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("speed_mm_s")]
+    names = [c for c in (rows[0] if rows else {}) if c not in BASE_COLUMNS and c not in RESULT_COLUMNS]
+    scenarios = sorted({r["scenario"] for r in rows})
+    lines: dict[tuple, list[tuple[float, float]]] = {}
+    for r in rows:
+        label = tuple(([("", r["scenario"])] if len(scenarios) > 1 else []) + [(n, r[n]) for n in names])
+        lines.setdefault(label, []).append((float(r["frequency_hz"]), float(r["speed_mm_s"])))
+    # Figure + Agg canvas rather than pyplot: no global backend state, safe in any process.
+    figure = Figure(figsize=(5.0, 3.6), dpi=150, layout="constrained")
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot()
+    markers = "osD^v<>ph*"
+    for i, (label, xy) in enumerate(sorted(lines.items())):
+        xy.sort()
+        text = ", ".join(_label(n, v) for n, v in label) or "speed"
+        ax.plot(*zip(*xy, strict=True), marker=markers[i % len(markers)], label=text)
+    frequencies = [x for xy in lines.values() for x, _ in xy]
+    if log_x is None:
+        log_x = bool(frequencies) and max(frequencies) >= 5 * min(frequencies)
+    if log_x:
+        from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+        ax.set_xscale("log")
+        # Ticks at the swept frequencies, in plain numbers (0.1, 0.5, 2), as in Fig. 11.
+        ax.set_xticks(sorted(set(frequencies)))
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("speed (mm/s)")
+    ax.set_title(", ".join(scenarios) or "no finished points", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    if lines:
+        ax.legend(fontsize=8)
+    _atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
+    return png_path
+
+
+def _label(name: str, text: str) -> str:
+    """Legend text of one parameter value; the bias in mm, as the paper's h."""
+    if name == "bias_m":
+        return f"h = {float(text) * 1e3:g} mm"
+    return f"{name} = {text}" if name else text
+
+
+# --- CLI ------------------------------------------------------------------------------------
+
+
+def _frequency_list(text: str) -> list[float]:
+    """argparse type: comma-separated frequencies (Hz)."""
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers (Hz)") from None
+
+
+def _param_values(text: str) -> tuple[str, list]:
+    """argparse type: ``key=v1,v2,...``; each value a float, true/false or a name (integrator)."""
+    key, sep, values = text.partition("=")
+    parts = [part for part in values.split(",") if part.strip()]
+    if not sep or not key.strip() or not parts:
+        raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=v1,v2,...")
+    return key.strip(), [_parse_value(part) for part in parts]
+
+
+def _cmd_sweep(args) -> int:
+    params: dict[str, list] = {}
+    for key, values in args.param:
+        if key in params:
+            raise ValueError(f"--param {key} is given twice; list all its values in one: {key}=v1,v2")
+        params[key] = values
+    result = sweep(
+        args.scenario,
+        args.frequencies,
+        params,
+        output=args.output,
+        workers=args.workers,
+        cycles=args.cycles,
+        progress=not args.no_progress,
+    )
+    print(
+        f"sweep {args.scenario}: {result.ran} points run, {result.skipped} skipped (already in the CSV), "
+        f"{result.failed} failed, {result.wall_s:.1f} s wall: {result.csv_path}, {result.png_path}"
+    )
+    return 0
+
+
+def add_sweep_command(subparsers) -> argparse.ArgumentParser:
+    """Add the ``sweep`` subcommand to ``subparsers`` (of :func:`bistable_robot.cli.build_parser`).
+
+    The handler is set as both ``run`` (what :func:`bistable_robot.cli.main` calls) and ``func``;
+    it returns 0; bad input raises ValueError (one line and exit 2 in the CLI).
+    """
+    command = subparsers.add_parser(
+        "sweep",
+        help="sweep crawl speed over gait frequency and any override, in parallel, resumable",
+        description="Run the gait over frequencies x the product of --param values, one process per core; "
+        "append one CSV row per point as it finishes (a rerun skips the points already in the CSV) and "
+        "plot speed against frequency (PNG next to the CSV).",
+    )
+    command.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
+    command.add_argument(
+        "--frequencies", required=True, type=_frequency_list, help="gait frequencies in Hz, e.g. 0.1,0.5,1"
+    )
+    command.add_argument(
+        "--param",
+        type=_param_values,
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2",
+        help=f"an override and its values, repeatable; keys: {', '.join(OVERRIDES)}",
+    )
+    command.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    command.add_argument("--cycles", type=int, help="cycles per point (default 3 below 0.5 Hz, else 4)")
+    command.add_argument("-o", "--output", required=True, help="output CSV file (PNG written next to it)")
+    command.add_argument("--no-progress", action="store_true", help="no progress bar")
+    command.set_defaults(run=_cmd_sweep, func=_cmd_sweep)
+    return command
