@@ -133,7 +133,8 @@ def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int) -> 
     except SimulationError as error:
         row |= {"cycles": cycles, "error": " ".join(str(error).split())}
     else:
-        row |= {key: summary[key] for key in _SUMMARY_KEYS if key in summary}
+        # A swept timestep or integrator keeps its own column, as requested (the key of the point).
+        row |= {key: summary[key] for key in _SUMMARY_KEYS if key in summary and key not in params}
     row |= {"version": __version__, "wall_s": time.perf_counter() - started}
     return row
 
@@ -383,7 +384,8 @@ def sweep(
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers={workers!r} must be an integer >= 1")
     names, points = _grid(scenario, frequencies, params, cycles)
-    header = [*BASE_COLUMNS, *names, *RESULT_COLUMNS]
+    # timestep and integrator are results too; swept, they are one column, among the parameters.
+    header = [*BASE_COLUMNS, *names, *(c for c in RESULT_COLUMNS if c not in names)]
     output.parent.mkdir(parents=True, exist_ok=True)
     columns, existing = _open_csv(output, header)
     done = {_key(r["scenario"], r["frequency_hz"], {n: r[n] for n in names}): r for r in existing}
@@ -505,7 +507,7 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     png_path = csv_path.with_suffix(".png") if png_path is None else Path(png_path)
     with open(csv_path, newline="") as f:
         rows = [r for r in csv.DictReader(f) if r.get("speed_mm_s")]
-    names = [c for c in (rows[0] if rows else {}) if c not in BASE_COLUMNS and c not in RESULT_COLUMNS]
+    names = _param_columns(list(rows[0]) if rows else [])
     scenarios = sorted({r["scenario"] for r in rows})
     lines: dict[tuple, list[tuple[float, float]]] = {}
     for r in rows:
@@ -539,6 +541,13 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
         ax.legend(fontsize=8)
     _atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
     return png_path
+
+
+def _param_columns(header: list[str]) -> list[str]:
+    """The parameter columns of a sweep CSV's header: between ``frequency_hz`` and ``speed_mm_s``."""
+    if "frequency_hz" not in header or "speed_mm_s" not in header:
+        return []
+    return header[header.index("frequency_hz") + 1 : header.index("speed_mm_s")]
 
 
 def _label(name: str, text: str) -> str:

@@ -208,8 +208,16 @@ def _speed_peak_1hz(r: dict) -> bool:
     return v[0.1] < v[0.5] < v[1.0] and 0.7 * v[1.0] <= v[2.0] < v[1.0]
 
 
+SPEED_RESOLUTION_MM_S = 1e-3
+"""Speeds closer than this (mm/s, 1 um/s: contact creep) count as equal in trend comparisons."""
+
+
 def _vertical_below_horizontal(r: dict) -> bool:
-    return bool(np.all(_speeds(r, "vertical-acrylic") < _speeds(r, "horizontal-acrylic")))
+    # Never faster than horizontal, and slower wherever the horizontal robot moves at all.
+    horizontal = _speeds(r, "horizontal-acrylic")
+    gap = horizontal - _speeds(r, "vertical-acrylic")
+    moving = horizontal > SPEED_RESOLUTION_MM_S
+    return bool(np.all(gap > -SPEED_RESOLUTION_MM_S) and np.all(gap[moving] > SPEED_RESOLUTION_MM_S))
 
 
 def _payload_climbs(r: dict) -> bool:
@@ -306,12 +314,17 @@ def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=No
             executor.shutdown()
 
 
-def validate(ids: Iterable[str] | None = None, executor: Executor | None = None, progress=None) -> list[dict]:
+def validate(
+    ids: Iterable[str] | None = None, executor: Executor | None = None, progress=None, results=None
+) -> list[dict]:
     """The table: one dict per row with ``id``, ``quantity``, ``unit``, ``paper``, ``sim``,
-    ``kind``, ``rel_error`` (None for trends), ``passed`` and, for numeric rows, ``tolerance``."""
+    ``kind``, ``rel_error`` (None for trends), ``passed`` and, for numeric rows, ``tolerance``.
+
+    ``results``: the outcome of :func:`run_all` if already computed (then nothing is run)."""
     wanted = check_ids(ids)
     rows = [row for row in ROWS if row.id in wanted]
-    results = run_all(itertools.chain.from_iterable(row.needs() for row in rows), executor, progress)
+    if results is None:
+        results = run_all(itertools.chain.from_iterable(row.needs() for row in rows), executor, progress)
     table = []
     for row in rows:
         value = row.read(results)

@@ -274,3 +274,16 @@ def test_cli_parses_values_and_prints_one_summary_line(serial_csv, tmp_path, cap
     assert sw._param_values("reverse=true,false") == ("reverse", [True, False])
     assert sw._param_values("bias_m=4e-3") == ("bias_m", [0.004])
     assert sw.default_cycles(0.1) == 3 and sw.default_cycles(0.5) == 4
+
+
+def test_swept_integrator_is_one_column_and_resumes(tmp_path):
+    path = tmp_path / "integrators.csv"
+    grid = ("horizontal-paper", [2.0], {"integrator": ["implicitfast", "implicit"]})
+    serial = sw.SerialExecutor()
+    first = sw.sweep(*grid, output=path, executor=serial, cycles=CYCLES, progress=False, plot=False)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header.count("integrator") == 1 and header.index("integrator") < header.index("speed_mm_s")
+    assert sorted(r["integrator"] for r in _read(path)) == ["implicit", "implicitfast"]
+    again = sw.sweep(*grid, output=path, executor=NoWorkExecutor(), progress=False, plot=False)
+    assert (first.ran, again.ran, again.skipped) == (2, 0, 2)
+    assert [r["speed_mm_s"] for r in again.rows] == [r["speed_mm_s"] for r in first.rows]

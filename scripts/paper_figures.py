@@ -1,0 +1,195 @@
+"""Counterparts of the paper's Figs. 4b, 6a, 6b, 6c, 8 and 11, and the validation table.
+
+Usage: .venv/bin/python scripts/paper_figures.py [--output-dir docs] [--workers 2]
+
+Runs every bench and scene behind the validation table once (bistable_robot.validation.RUNS,
+in parallel), plus one sensitivity line for Fig. 11 (the pads' release time at the low end of
+its literature range, 0.1 s; labelled as such, not used anywhere else). Writes into
+``<output-dir>/figures/`` one PNG per figure and the CSV of exactly the numbers it plots, and
+``<output-dir>/validation.json``; replaces the table between the markers of
+``<output-dir>/validation.md``. About two minutes on 2 cores.
+"""
+
+import argparse
+import csv
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from bistable_robot import pad, validation
+from bistable_robot.calibration import PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
+
+LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
+SENSITIVITY = {"pad_release_time_s": 0.1}
+TABLE_START, TABLE_END = "<!-- table:start -->", "<!-- table:end -->"
+
+
+def _sensitivity_crawl(frequency: float) -> dict:
+    from bistable_robot.simulator import simulate
+
+    cycles = 3 if frequency < 0.5 else 4
+    return simulate("horizontal-paper", frequency=frequency, cycles=cycles, **SENSITIVITY).summary
+
+
+def _write(path: Path, header: list[str], rows: list[list]) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)
+
+
+def _save(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def fig_4b(r: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    rows = []
+    for name in ("h4", "h4.5"):
+        d, force = np.array(r["drag", name]["d_m"]), np.array(r["drag", name]["force_n"])
+        ax.plot(d * 1e3, force * 1e3, label=LABELS[name].replace("Bi-DEA", "mechanism"))
+        rows += [[name, f"{x:.6e}", f"{y:.6e}"] for x, y in zip(d, force, strict=True)]
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set(xlabel="shuttle displacement from a1 (mm)", ylabel="mechanism force (mN)",
+           title="Fig. 4b: mechanism dragged at 0.1 mm/s (bench)")  # fmt: skip
+    ax.legend()
+    _save(fig, out / "fig4b_mechanism_force.png")
+    _write(out / "fig4b_mechanism_force.csv", ["actuator", "displacement_m", "force_n"], rows)
+
+
+def fig_6a(r: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    rows = []
+    volts = np.array(validation.STEP_VOLTAGES_V)
+    for name in validation.DEAS:
+        stroke = np.array([r["stroke", name, v] for v in volts])
+        ax.plot(volts / 1e3, stroke * 1e3, "o-", label=LABELS[name])
+        rows += [[name, v, f"{s:.6e}"] for v, s in zip(volts, stroke, strict=True)]
+    ax.plot([4, 4, 4], [2.89, 4.35, 6.71], "kx", label="paper, 4 kV")
+    ax.set(xlabel="Sector II step voltage (kV)", ylabel="displacement after 5 s (mm)",
+           title="Fig. 6a: step displacement (bench)")  # fmt: skip
+    ax.legend()
+    _save(fig, out / "fig6a_step_displacement.png")
+    _write(out / "fig6a_step_displacement.csv", ["actuator", "voltage_v", "displacement_m"], rows)
+
+
+def fig_6b(r: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    rows = []
+    freqs = np.array(validation.WAVE_FREQUENCIES_HZ)
+    for name in validation.DEAS:
+        amp = np.array([r["wave", name, f] for f in freqs])
+        ax.plot(freqs, amp * 1e3, "o-", label=LABELS[name])
+        rows += [[name, f, f"{a:.6e}"] for f, a in zip(freqs, amp, strict=True)]
+    ax.set(xscale="log", xlabel="square-wave frequency (Hz)", ylabel="displacement amplitude (mm)",
+           title="Fig. 6b: 4 kV square wave (bench)")  # fmt: skip
+    ax.legend()
+    _save(fig, out / "fig6b_amplitude_frequency.png")
+    _write(out / "fig6b_amplitude_frequency.csv", ["actuator", "frequency_hz", "amplitude_m"], rows)
+
+
+def fig_6c(r: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    rows = []
+    u = np.array(validation.HELD_DISPLACEMENTS_M)
+    for name in validation.DEAS:
+        force = np.array([r["held", name, x] for x in u])
+        ax.plot(u * 1e3, force * 1e3, "o-", label=LABELS[name])
+        rows += [[name, f"{x:.6e}", f"{y:.6e}"] for x, y in zip(u, force, strict=True)]
+    ax.plot([0.0, 1.0, 1.0], [180, 400, 630], "kx", label="paper: 180 / 400 / 630 mN")
+    ax.set(xlabel="held displacement (mm)", ylabel="output force at 4 kV (mN)",
+           title="Fig. 6c: force against displacement (bench)")  # fmt: skip
+    ax.legend()
+    _save(fig, out / "fig6c_force_displacement.png")
+    _write(out / "fig6c_force_displacement.csv", ["actuator", "displacement_m", "force_n"], rows)
+
+
+def fig_8(out: Path) -> None:
+    params = calibrated_pad()
+    weight = params.mass_kg * 9.81
+    volts = np.linspace(0.0, PAD_VOLTAGE_V, 11)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    rows = []
+    for surface, paper in (("paper", 549.0), ("acrylic", 490.0)):
+        force = pad.tangential_capacity(volts, calibrated_substrate(surface), params, weight)
+        ax.plot(volts / 1e3, force * 1e3, "o-", label=f"model, {surface}")
+        ax.plot([2.5], [paper], "kx")
+        rows += [[surface, v, f"{y:.6e}"] for v, y in zip(volts, force, strict=True)]
+    ax.set(xlabel="pad voltage (kV)", ylabel="tangential force (mN)",
+           title="Fig. 8: EA-pad tangential force (pad law; x: paper)")  # fmt: skip
+    ax.legend()
+    _save(fig, out / "fig8_pad_force.png")
+    _write(out / "fig8_pad_force.csv", ["substrate", "voltage_v", "tangential_force_n"], rows)
+
+
+def fig_11(r: dict, sensitivity: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(5.4, 3.8))
+    rows = []
+    freqs = np.array(validation.CRAWL_FREQUENCIES_HZ)
+    for scenario in ("horizontal-paper", "horizontal-acrylic", "vertical-acrylic"):
+        speed = np.array([r["crawl", scenario, f]["speed_mm_s"] for f in freqs])
+        ax.plot(freqs, speed, "o-", label=scenario)
+        rows += [[scenario, "default", f, f"{v:.6e}"] for f, v in zip(freqs, speed, strict=True)]
+    speed = np.array([sensitivity[f]["speed_mm_s"] for f in freqs])
+    ax.plot(freqs, speed, "o--", color="0.4", label="horizontal-paper, pad release 0.1 s (sensitivity)")
+    rows += [["horizontal-paper", "release-0.1s", f, f"{v:.6e}"] for f, v in zip(freqs, speed, strict=True)]
+    ax.plot([1.0], [3.33], "kx", ms=8, label="paper: 3.33 mm/s (paper, 1 Hz)")
+    ax.axhline(2.38, color="k", ls=":", lw=0.8, label="paper: 2.38 mm/s (vertical, max)")
+    ax.set(xscale="log", xlabel="gait frequency (Hz)", ylabel="speed (mm/s)",
+           title="Fig. 11: locomotion speed (scenes)")  # fmt: skip
+    ax.legend(fontsize=7)
+    _save(fig, out / "fig11_speed_frequency.png")
+    _write(out / "fig11_speed_frequency.csv", ["scenario", "variant", "frequency_hz", "speed_mm_s"], rows)
+
+
+def _markdown_table(table: list[dict]) -> str:
+    lines = ["| id | kind | paper | sim | unit | error | passed |", "|---|---|---|---|---|---|---|"]
+    for row in table:
+        paper = "" if row["paper"] is None else f"{row['paper']:.4g}"
+        sim = str(row["sim"]) if isinstance(row["sim"], bool) else f"{row['sim']:.4g}"
+        error = "" if row["rel_error"] is None else f"{100 * row['rel_error']:+.1f} %"
+        passed = "yes" if row["passed"] else "**no**"
+        lines.append(
+            f"| `{row['id']}` | {row['kind']} | {paper} | {sim} | {row['unit']} | {error} | {passed} |"
+        )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output-dir", type=Path, default=Path("docs"))
+    parser.add_argument("--workers", type=int, default=os.cpu_count())
+    args = parser.parse_args()
+    figures = args.output_dir / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        pending = {f: pool.submit(_sensitivity_crawl, f) for f in validation.CRAWL_FREQUENCIES_HZ}
+        results = validation.run_all(validation.RUNS, executor=pool)
+        table = validation.validate(results=results)
+        sensitivity = {f: future.result() for f, future in pending.items()}
+    (args.output_dir / "validation.json").write_text(json.dumps(table, indent=2) + "\n")
+    fig_4b(results, figures)
+    fig_6a(results, figures)
+    fig_6b(results, figures)
+    fig_6c(results, figures)
+    fig_8(figures)
+    fig_11(results, sensitivity, figures)
+    doc = args.output_dir / "validation.md"
+    text = doc.read_text() if doc.exists() else f"{TABLE_START}\n{TABLE_END}\n"
+    head, rest = text.split(TABLE_START, 1)
+    _, tail = rest.split(TABLE_END, 1)
+    doc.write_text(f"{head}{TABLE_START}\n{_markdown_table(table)}\n{TABLE_END}{tail}")
+    print(validation.format_table(table))
+
+
+if __name__ == "__main__":
+    main()
