@@ -197,6 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from bistable_robot.render import add_render_command
     from bistable_robot.scenes import OVERRIDES, SCENARIOS
+    from bistable_robot.sweep import add_sweep_command
 
     crawl = sub.add_parser(
         "crawl",
@@ -234,6 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate.set_defaults(run=_cmd_validate)
 
     add_render_command(sub)
+    add_sweep_command(sub)
     return parser
 
 

@@ -50,17 +50,22 @@ class ScalarDEA:
             )
         return lam_ex, ex2, ey2, ez2, i_b, g_b
 
-    def _tension(self, lam_y: float, xi_x: float, xi_y: float, voltage: float) -> float:
-        """Tension per width (N/m) of one sector, zero when wrinkled."""
+    def _sector(self, lam_y: float, xi_x: float, xi_y: float, voltage: float) -> tuple[float, float, float]:
+        """Tension per width (N/m, zero when wrinkled) and ``(dxi_x, dxi_y)`` (1/s) of one
+        sector, network B evaluated once for both. The dashpot follows the nominal stretches
+        whether or not the sector is wrinkled."""
         lp = self._lp
-        lam_ex, _, ey2, ez2, i_b, g_b = self._network_b(lam_y, xi_x, xi_y)
+        lam_ex, ex2, ey2, ez2, i_b, g_b = self._network_b(lam_y, xi_x, xi_y)
+        scale = self._rate_scale / g_b
+        rate_x = xi_x * scale * (2.0 * ex2 - ey2 - ez2)
+        rate_y = xi_y * scale * (2.0 * ey2 - ex2 - ez2)
         lam_z = 1.0 / (lp * lam_y)
         i_a = lp * lp + lam_y * lam_y + lam_z * lam_z
         short_a = lam_y * lam_y * lp <= 1.0
         short_b = ey2 * lam_ex <= 1.0
         # Same wrinkling rule as dea._tension_n_per_m: certainly compressive states carry none.
         if (short_a and (short_b or i_a - 3.0 >= self._j_a)) or (short_b and i_b - 3.0 >= self._j_b):
-            return 0.0
+            return 0.0, rate_x, rate_y
         g_a = 1.0 - (i_a - 3.0) / self._j_a
         if g_a <= 0.0:
             raise ValueError(
@@ -75,34 +80,34 @@ class ScalarDEA:
             - self._eps * field * field
         )
         tension = thickness * sigma_y
-        return tension if tension > 0.0 else 0.0
-
-    def _rates(self, lam_y: float, xi_x: float, xi_y: float) -> tuple[float, float]:
-        """``(dxi_x, dxi_y)`` (1/s) of one sector; the dashpot follows the nominal stretches
-        whether or not the sector is wrinkled."""
-        _, ex2, ey2, ez2, _, g_b = self._network_b(lam_y, xi_x, xi_y)
-        scale = self._rate_scale / g_b
-        return xi_x * scale * (2.0 * ex2 - ey2 - ez2), xi_y * scale * (2.0 * ey2 - ex2 - ez2)
+        return (tension if tension > 0.0 else 0.0), rate_x, rate_y
 
     def _stretches(self, u: float) -> tuple[float, float]:
         """y-stretches of Sectors I and II at shuttle displacement ``u`` (m)."""
         lp = self._lp
         return lp * (self._l_i0 - u) / self._l_i0, lp * (self._l_ii0 + u) / self._l_ii0
 
-    def force(self, u: float, voltage_i: float, voltage_ii: float, xi) -> float:
-        """Membrane force on the shuttle along +u (N).
+    def force_and_rates(self, u: float, voltage_i: float, voltage_ii: float, xi) -> tuple[float, ...]:
+        """Membrane force on the shuttle along +u (N) and the four rates of ``xi`` (1/s).
 
         Args:
             u: Shuttle displacement from the bonded position (m).
             voltage_i, voltage_ii: Voltages on Sectors I and II (V).
             xi: Internal state ``(xi_x_I, xi_y_I, xi_x_II, xi_y_II)`` (a sequence of 4 floats).
+
+        Returns:
+            ``(force, dxi_x_I, dxi_y_I, dxi_x_II, dxi_y_II)``; the rates do not depend on
+            the voltages.
         """
         lam_i, lam_ii = self._stretches(u)
-        n_i = self._tension(lam_i, xi[0], xi[1], voltage_i)
-        n_ii = self._tension(lam_ii, xi[2], xi[3], voltage_ii)
-        return self._width * (n_i - n_ii)
+        n_i, rx_i, ry_i = self._sector(lam_i, xi[0], xi[1], voltage_i)
+        n_ii, rx_ii, ry_ii = self._sector(lam_ii, xi[2], xi[3], voltage_ii)
+        return self._width * (n_i - n_ii), rx_i, ry_i, rx_ii, ry_ii
+
+    def force(self, u: float, voltage_i: float, voltage_ii: float, xi) -> float:
+        """Membrane force on the shuttle along +u (N); see :meth:`force_and_rates`."""
+        return self.force_and_rates(u, voltage_i, voltage_ii, xi)[0]
 
     def rates(self, u: float, xi) -> tuple[float, float, float, float]:
-        """Rates of ``xi`` (1/s) at shuttle displacement ``u`` (m); the voltages do not enter."""
-        lam_i, lam_ii = self._stretches(u)
-        return (*self._rates(lam_i, xi[0], xi[1]), *self._rates(lam_ii, xi[2], xi[3]))
+        """Rates of ``xi`` (1/s) at shuttle displacement ``u`` (m); see :meth:`force_and_rates`."""
+        return self.force_and_rates(u, 0.0, 0.0, xi)[1:]

@@ -147,23 +147,33 @@ class Simulator:
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
         self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
-        # Exact-exponential rate factors (1 - exp(-dt/tau)) / dt of the pad lag (FIELD_NOTES 3.5).
-        dt = self.model.opt.timestep
-        self._engage_rate = -math.expm1(-dt / self.pad.engage_time_s) / dt
-        self._release_rate = -math.expm1(-dt / self.pad.release_time_s) / dt
+        self._membrane_force = 0.0
+        self._voltages = None
         self._handle = mjcb.register(self.model, bias=self._bias, dyn=self._dyn)
         self.reset()
 
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
-    def _bias(self, m, d, i) -> float:
-        u = d.qpos[self._q]
-        v_i = d.ctrl[self._sector_i_id] * ACTUATOR_REFERENCE_V
-        v_ii = d.ctrl[self._shuttle_id] * ACTUATOR_REFERENCE_V
+    def _dyn(self, m, d, i) -> float:
+        # MuJoCo computes every act_dot before any actuator force (mj_fwdActuation), so this
+        # callback evaluates the membrane once for both and leaves the force for _bias.
         a = self._act
-        force = self._kernel.force(u, v_i, v_ii, d.act[a : a + 4]) if self._membrane else 0.0
+        act = d.act
+        force, *rates = self._kernel.force_and_rates(
+            d.qpos[self._q],
+            d.ctrl[self._sector_i_id] * ACTUATOR_REFERENCE_V,
+            d.ctrl[self._shuttle_id] * ACTUATOR_REFERENCE_V,
+            (act[a], act[a + 1], act[a + 2], act[a + 3]),
+        )
+        d.act_dot[a : a + 4] = rates
+        self._membrane_force = force if self._membrane else 0.0
+        return 0.0
+
+    def _bias(self, m, d, i) -> float:
+        force = self._membrane_force
         if not self._links:
             return force
+        u = d.qpos[self._q]
         mech = self._d_bonded + self._direction * u
         if not self._d_low <= mech <= self._d_high:
             raise SimulationError(
@@ -174,20 +184,13 @@ class Simulator:
         held = min(max(mech, self._d_stop_low), self._d_stop_high)
         return force - self._direction * self._lookup.force(held)
 
-    def _dyn(self, m, d, i) -> float:
-        if i == self._shuttle_id:
-            a = self._act
-            d.act_dot[a : a + 4] = self._kernel.rates(d.qpos[self._q], d.act[a : a + 4])
-            return 0.0
-        level, target = d.act[self._pad_act[i]], d.ctrl[i]
-        return (target - level) * (self._engage_rate if target > level else self._release_rate)
-
     # --- state ------------------------------------------------------------------------------
 
     def reset(self) -> None:
         """Home keyframe, membrane relaxed at the bonded state, pads released."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         self.data.act[self._act : self._act + 4] = self.actuator.material.prestretch
+        self._voltages = None  # the next apply() sets every control and pad time constant
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -206,7 +209,15 @@ class Simulator:
         return tuple(float(self.data.act[self._pad_act[i]]) for i in self._pad_ids)
 
     def apply(self, voltages: Voltages) -> None:
-        """Set the controls from the four voltages (V)."""
+        """Set the controls from the four voltages (V).
+
+        A pad's lag is MuJoCo's exact first-order filter (``filterexact``) whose time
+        constant is set here whenever its target changes: the engage time if the target is
+        above the level reached, else the release time. With a constant target the level
+        approaches it monotonically, so the choice holds until the next change.
+        """
+        if voltages == self._voltages:
+            return  # per-step gaits repeat their voltages: nothing to redo
         sector_i, sector_ii, outer, middle = voltages
         for name, volts in (("sector_i", sector_i), ("sector_ii", sector_ii)):
             if not 0.0 <= volts <= ACTUATOR_REFERENCE_V:
@@ -222,7 +233,11 @@ class Simulator:
                 raise ValueError(
                     f"pad voltage {volts!r} V is outside the allowed range [0, {p.max_voltage_v:g}] V"
                 )
-            ctrl[actuator_id] = (volts / p.reference_voltage_v) ** p.voltage_exponent
+            target = (volts / p.reference_voltage_v) ** p.voltage_exponent
+            ctrl[actuator_id] = target
+            rising = target > self.data.act[self._pad_act[actuator_id]]
+            self.model.actuator_dynprm[actuator_id, 0] = p.engage_time_s if rising else p.release_time_s
+        self._voltages = tuple(voltages)
 
     def step(self, voltages: Voltages, nstep: int = 1) -> None:
         """``nstep`` physics steps under ``voltages``; raises SimulationError if the state blows up.

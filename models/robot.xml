@@ -1,7 +1,7 @@
 <!--
-  Bi-stable thin soft crawler with the Bi-DEA shuttle actuator and the pads' adhesion lag of
-  user type, driven by the Python callbacks of bistable_robot.simulator (mjcb_act_bias,
-  mjcb_act_dyn). Compiles without callbacks installed; cannot be stepped meaningfully without
+  Bi-stable thin soft crawler with the Bi-DEA shuttle actuator of user type, driven by the
+  Python callbacks of bistable_robot.simulator (mjcb_act_bias, mjcb_act_dyn), and the pads'
+  adhesion lag as built-in filters. Compiles without callbacks installed; cannot be stepped meaningfully without
   them (use robot_builtin.xml for that). Bodies and pads: robot_core.xml.
 -->
 <mujoco model="bistable_crawler">
@@ -24,16 +24,17 @@
          does). -->
     <general name="sector_i" joint="shuttle_slide" gaintype="fixed" gainprm="0" ctrlrange="0 1"/>
     <!-- Pads. ctrl: the steady adhesion level (V / 2.5 kV)^2 the pad is driven towards;
-         act: the adhesion level it has reached, which sets the force (gain x act). The
-         dyn callback moves act towards ctrl with the engage time constant while rising and
-         the release time constant while falling (pad.py: 63 ms / 0.32 s, literature
-         geometric means), using the exact-exponential rate (FIELD_NOTES 3.5), so the lag is
-         part of MuJoCo's state. -->
-    <general name="pad_front_adhesion" class="pad_adhesion" body="pad_front" dyntype="user"
-             actlimited="true" actrange="0 4"/>
-    <general name="pad_middle_adhesion" class="pad_adhesion" body="pad_middle" dyntype="user"
-             actlimited="true" actrange="0 4"/>
-    <general name="pad_rear_adhesion" class="pad_adhesion" body="pad_rear" dyntype="user"
-             actlimited="true" actrange="0 4"/>
+         act: the adhesion level it has reached, which sets the force (gain x act). The lag
+         is MuJoCo's exact first-order filter (filterexact, exact for any timestep,
+         FIELD_NOTES 3.5), so it is part of MuJoCo's state; its time constant (dynprm) is set
+         by bistable_robot.simulator whenever the target changes: the engage time constant
+         while rising, the release one while falling (pad.py: 63 ms / 0.32 s, literature
+         geometric means). -->
+    <general name="pad_front_adhesion" class="pad_adhesion" body="pad_front" dyntype="filterexact"
+             dynprm="0.063" actlimited="true" actrange="0 4"/>
+    <general name="pad_middle_adhesion" class="pad_adhesion" body="pad_middle" dyntype="filterexact"
+             dynprm="0.063" actlimited="true" actrange="0 4"/>
+    <general name="pad_rear_adhesion" class="pad_adhesion" body="pad_rear" dyntype="filterexact"
+             dynprm="0.063" actlimited="true" actrange="0 4"/>
   </actuator>
 </mujoco>
