@@ -43,6 +43,29 @@ def free_stroke(bias_m: float | None, voltage_v: float = VOLTAGE_V, *, seconds: 
         return sim.shuttle_u_m
 
 
+def step_response(
+    bias_m: float | None,
+    voltage_v: float = VOLTAGE_V,
+    *,
+    seconds: float = 0.5,
+    sample_s: float = 1e-3,
+    **settings,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The Fig. 6a step as a time series: ``(t, u)`` (s, m), the shuttle displacement sampled
+    every ``sample_s`` (rounded to whole timesteps) for ``seconds`` after the step."""
+    require_positive("seconds", seconds)
+    require_positive("sample_s", sample_s)
+    with _actuator_bench(bias_m, **settings) as sim:
+        every = max(1, _steps(sim, sample_s))
+        t, u = [], []
+        for _ in range(_steps(sim, seconds) // every):
+            sim.step(Voltages(0.0, voltage_v, 0.0, 0.0), every)
+            t.append(sim.data.time)
+            u.append(sim.shuttle_u_m)
+        sim.check_warnings()
+    return np.array(t), np.array(u)
+
+
 def square_wave_amplitude(
     bias_m: float | None, frequency_hz: float, *, voltage_v: float = VOLTAGE_V, cycles: int = 3, **settings
 ) -> float:

@@ -55,6 +55,7 @@ class BiDEA:
         bonded_state: ``"a5"`` (the paper's fabrication) or ``"a1"``.
         axial_stretch: Links with axial stiffness (continuous force at a1; default) or
             inextensible.
+        lookup_points: Nodes of the links' force table (:class:`MechanismLookup`).
     """
 
     mechanism: MechanismParams
@@ -62,8 +63,13 @@ class BiDEA:
     geometry: DEAGeometry = field(default_factory=DEAGeometry)
     bonded_state: str = "a5"
     axial_stretch: bool = True
+    lookup_points: int = 100
 
     def __post_init__(self):
+        if isinstance(self.lookup_points, bool) or int(self.lookup_points) != self.lookup_points:
+            raise ValueError(f"lookup_points={self.lookup_points!r} must be an integer >= 10")
+        if self.lookup_points < 10:
+            raise ValueError(f"lookup_points={self.lookup_points!r} must be an integer >= 10")
         if self.bonded_state not in BONDED_STATES:
             raise ValueError(f"bonded_state={self.bonded_state!r} is unknown; allowed: {list(BONDED_STATES)}")
 
@@ -71,7 +77,9 @@ class BiDEA:
     @functools.cached_property
     def lookup(self) -> MechanismLookup:
         """The mechanism's force table (built once per parameter set)."""
-        return MechanismLookup.build(self.mechanism, axial_stretch=self.axial_stretch)
+        return MechanismLookup.build(
+            self.mechanism, points=self.lookup_points, axial_stretch=self.axial_stretch
+        )
 
     @functools.cached_property
     def equilibria(self) -> dict:

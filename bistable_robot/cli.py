@@ -100,6 +100,8 @@ def _cmd_crawl(args) -> int:
             overrides[key] = getattr(args, key)
     if args.reverse:
         overrides["reverse"] = True
+    if args.fast:
+        overrides["fidelity"] = "axis"
     summary = simulate(args.scenario, frequency=args.frequency, cycles=args.cycles, **overrides).summary
     if args.json:
         print(json.dumps(summary))
@@ -212,6 +214,12 @@ def build_parser() -> argparse.ArgumentParser:
     crawl.add_argument("--bias", dest="bias_m", type=_millimetres, help="shuttle bias h in mm (default 4)")
     crawl.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
     crawl.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
+    crawl.add_argument(
+        "--fast",
+        action="store_true",
+        help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
+        "its error and cost are in docs/accuracy.md",
+    )
     crawl.add_argument(
         "--set",
         type=_override,

@@ -52,16 +52,23 @@ class ScalarDEA:
 
     def _sector(self, lam_y: float, xi_x: float, xi_y: float, voltage: float) -> tuple[float, float, float]:
         """Tension per width (N/m, zero when wrinkled) and ``(dxi_x, dxi_y)`` (1/s) of one
-        sector, network B evaluated once for both. The dashpot follows the nominal stretches
-        whether or not the sector is wrinkled."""
+        sector, network B evaluated once for both (inlined: this runs twice per physics step).
+        The dashpot follows the nominal stretches whether or not the sector is wrinkled."""
         lp = self._lp
-        lam_ex, ex2, ey2, ez2, i_b, g_b = self._network_b(lam_y, xi_x, xi_y)
+        lam_ex, lam_ey = lp / xi_x, lam_y / xi_y
+        lam_ez = 1.0 / (lam_ex * lam_ey)
+        ex2, ey2, ez2 = lam_ex * lam_ex, lam_ey * lam_ey, lam_ez * lam_ez
+        i_b = ex2 + ey2 + ez2
+        g_b = 1.0 - (i_b - 3.0) / self._j_b
+        if g_b <= 0.0:
+            self._network_b(lam_y, xi_x, xi_y)  # raises, with the message
         scale = self._rate_scale / g_b
         rate_x = xi_x * scale * (2.0 * ex2 - ey2 - ez2)
         rate_y = xi_y * scale * (2.0 * ey2 - ex2 - ez2)
         lam_z = 1.0 / (lp * lam_y)
-        i_a = lp * lp + lam_y * lam_y + lam_z * lam_z
-        short_a = lam_y * lam_y * lp <= 1.0
+        lam_y2, lam_z2 = lam_y * lam_y, lam_z * lam_z
+        i_a = lp * lp + lam_y2 + lam_z2
+        short_a = lam_y2 * lp <= 1.0
         short_b = ey2 * lam_ex <= 1.0
         # Same wrinkling rule as dea._tension_n_per_m: certainly compressive states carry none.
         if (short_a and (short_b or i_a - 3.0 >= self._j_a)) or (short_b and i_b - 3.0 >= self._j_b):
@@ -75,9 +82,7 @@ class ScalarDEA:
         thickness = self._lz * lam_z  # L_z / (lam_x lam_y)
         field = voltage / thickness
         sigma_y = (
-            self._mu_a / g_a * (lam_y * lam_y - lam_z * lam_z)
-            + self._mu_b / g_b * (ey2 - ez2)
-            - self._eps * field * field
+            self._mu_a / g_a * (lam_y2 - lam_z2) + self._mu_b / g_b * (ey2 - ez2) - self._eps * field * field
         )
         tension = thickness * sigma_y
         return (tension if tension > 0.0 else 0.0), rate_x, rate_y

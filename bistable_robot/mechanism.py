@@ -634,6 +634,11 @@ class MechanismLookup:
         d = self._inside(d)
         return self._horner(self._dcoef, d) if isinstance(d, float) else self._dpoly(d)
 
+    def force_unchecked(self, d: float) -> float:
+        """``F_M`` at a float ``d`` (m), N, with no range check: for the simulator's per-step
+        callback, which clamps ``d`` inside :attr:`displacement_range` itself."""
+        return self._horner(self._coef, d)
+
     def _horner(self, coef, d: float) -> float:
         # Pure Python on floats: the simulator calls this every step, numpy overhead dominates.
         i = min(max(bisect.bisect_right(self._breaks, d) - 1, 0), len(coef) - 1)

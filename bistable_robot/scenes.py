@@ -30,7 +30,23 @@ BENCHES = {
 """Test benches of Figs. 4b-6 (frame welded): the mechanism dragged by a servo, and the
 actuator free or blocked. The Simulator accepts them; ``simulate`` does not (they do not crawl)."""
 
-SIMULATOR_OVERRIDES = ("bias_m", "pad_engage_time_s", "pad_release_time_s", "timestep", "integrator")
+SIMULATOR_OVERRIDES = (
+    "bias_m",
+    "pad_engage_time_s",
+    "pad_release_time_s",
+    "timestep",
+    "integrator",
+    "cone",
+    "impratio",
+    "noslip_iterations",
+    "lookup_points",
+    "fidelity",
+)
+
+FIDELITIES = ("full", "axis")
+"""``full``: the frame free in 3-D on its pads. ``axis``: the frame confined to its crawl axis
+(one slide joint instead of the free joint; the pads keep their own vertical slides, so each
+still loads the substrate on its own), for sweeps that need only the speed."""
 GAIT_OVERRIDES = tuple(f.name for f in dataclasses.fields(Gait) if f.name != "frequency_hz")
 OVERRIDES = SIMULATOR_OVERRIDES + GAIT_OVERRIDES
 """Keyword overrides ``simulate`` accepts: the simulator's settings and the gait's fields."""

@@ -40,6 +40,7 @@ from bistable_robot.gait import Gait, Voltages
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
     BENCHES,
+    FIDELITIES,
     GAIT_OVERRIDES,
     OVERRIDES,
     SCENARIOS,
@@ -79,6 +80,17 @@ def scene_path(scenario: str):
     return MODELS_DIR / scenes[scenario]
 
 
+def _axis_model(path) -> mujoco.MjModel:
+    """The scene with the frame's free joint replaced by a slide along the crawl axis x."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.delete(spec.joint("frame_free"))
+    spec.body("frame").add_joint(name="frame_free", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
+    for key in spec.keys:  # the free joint's 7 coordinates become the slide's one (x)
+        qpos = list(key.qpos)
+        key.qpos = [qpos[0], *qpos[7:]]
+    return mjcb.compile_spec(spec)
+
+
 class Simulator:
     """One robot in one scene, stepped with its callbacks installed.
 
@@ -91,6 +103,10 @@ class Simulator:
             default the literature priors of :class:`bistable_robot.pad.PadParams`.
         timestep: Physics timestep (s); default the scene's.
         integrator: MuJoCo integrator name (:data:`INTEGRATORS`); default the scene's.
+        cone, impratio, noslip_iterations: MuJoCo's contact settings (``"pyramidal"`` or
+            ``"elliptic"``; >= 1; integer >= 0); default the scene's (elliptic, 10, 3).
+        lookup_points: Nodes of the links' force table (default 100).
+        fidelity: ``"full"`` or ``"axis"`` (:data:`bistable_robot.scenes.FIDELITIES`).
 
     Use as a context manager, or call :meth:`close`, to release the callbacks.
     """
@@ -106,10 +122,15 @@ class Simulator:
         pad_release_time_s: float | None = None,
         timestep: float | None = None,
         integrator: str | None = None,
+        cone: str | None = None,
+        impratio: float | None = None,
+        noslip_iterations: int | None = None,
+        lookup_points: int = 100,
+        fidelity: str = "full",
     ):
         self.scenario = scenario
         path = scene_path(scenario)
-        self.actuator = calibrated_bidea(bias_m)
+        self.actuator = calibrated_bidea(bias_m, lookup_points=lookup_points)
         lags = {"engage_time_s": pad_engage_time_s, "release_time_s": pad_release_time_s}
         self.pad = dataclasses.replace(calibrated_pad(), **{k: v for k, v in lags.items() if v is not None})
         # The I-DEA (no links) is the same membrane with the shuttle centred (calibration.py).
@@ -120,7 +141,10 @@ class Simulator:
         self._direction = self.actuator.direction
         self._d_low, self._d_high = self._lookup.displacement_range
         self._membrane, self._links = bool(membrane), bool(links)
-        self.model = mjcb.load_model(path)
+        if fidelity not in FIDELITIES:
+            raise unknown_name("fidelity", fidelity, FIDELITIES)
+        self.fidelity = fidelity
+        self.model = mjcb.load_model(path) if fidelity == "full" else _axis_model(path)
         if timestep is not None:
             if not (isinstance(timestep, int | float) and math.isfinite(timestep) and 0.0 < timestep <= 0.01):
                 raise ValueError(f"timestep={timestep!r} is outside the allowed range (0, 0.01] s")
@@ -136,7 +160,9 @@ class Simulator:
             # Past the stops the links' force is held at its stop value: the limit does the
             # stopping, and no stiff explicit force is left anywhere for a step to blow up on.
             self._d_stop_low, self._d_stop_high = sorted(self.actuator.mechanism_displacement(stops))
+        self._set_contact_options(cone, impratio, noslip_iterations)
         self.data = mujoco.MjData(self.model)
+        self._views = (self.data.qpos, self.data.ctrl, self.data.act, self.data.act_dot)
         # Names resolved to ids and addresses once.
         self._shuttle_id = self.model.actuator("shuttle").id
         self._sector_i_id = self.model.actuator("sector_i").id
@@ -152,28 +178,49 @@ class Simulator:
         self._handle = mjcb.register(self.model, bias=self._bias, dyn=self._dyn)
         self.reset()
 
+    def _set_contact_options(self, cone, impratio, noslip_iterations) -> None:
+        opt = self.model.opt
+        if cone is not None:
+            cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+            if cone not in cones:
+                raise unknown_name("cone", cone, cones)
+            opt.cone = cones[cone]
+        if impratio is not None:
+            if not (isinstance(impratio, int | float) and math.isfinite(impratio) and impratio >= 1.0):
+                raise ValueError(f"impratio={impratio!r} must be a finite number >= 1")
+            opt.impratio = impratio
+        if noslip_iterations is not None:
+            if isinstance(noslip_iterations, bool) or int(noslip_iterations) != noslip_iterations:
+                raise ValueError(f"noslip_iterations={noslip_iterations!r} must be an integer >= 0")
+            if noslip_iterations < 0:
+                raise ValueError(f"noslip_iterations={noslip_iterations!r} must be an integer >= 0")
+            opt.noslip_iterations = int(noslip_iterations)
+
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
     def _dyn(self, m, d, i) -> float:
         # MuJoCo computes every act_dot before any actuator force (mj_fwdActuation), so this
         # callback evaluates the membrane once for both and leaves the force for _bias.
+        # This simulator's own data through views made once (each d.qpos access builds a new
+        # array object); as Python floats, since numpy scalar arithmetic would double the
+        # kernel's cost. Any other MjData of this model goes the general way.
+        qpos, ctrl, act, act_dot = self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot)
         a = self._act
-        act = d.act
-        force, *rates = self._kernel.force_and_rates(
-            d.qpos[self._q],
-            d.ctrl[self._sector_i_id] * ACTUATOR_REFERENCE_V,
-            d.ctrl[self._shuttle_id] * ACTUATOR_REFERENCE_V,
-            (act[a], act[a + 1], act[a + 2], act[a + 3]),
+        out = self._kernel.force_and_rates(
+            qpos[self._q].item(),
+            ctrl[self._sector_i_id].item() * ACTUATOR_REFERENCE_V,
+            ctrl[self._shuttle_id].item() * ACTUATOR_REFERENCE_V,
+            act[a : a + 4].tolist(),
         )
-        d.act_dot[a : a + 4] = rates
-        self._membrane_force = force if self._membrane else 0.0
+        act_dot[a : a + 4] = out[1:]
+        self._membrane_force = out[0] if self._membrane else 0.0
         return 0.0
 
     def _bias(self, m, d, i) -> float:
         force = self._membrane_force
         if not self._links:
             return force
-        u = d.qpos[self._q]
+        u = (self._views[0] if d is self.data else d.qpos)[self._q].item()
         mech = self._d_bonded + self._direction * u
         if not self._d_low <= mech <= self._d_high:
             raise SimulationError(
@@ -182,7 +229,7 @@ class Simulator:
                 f"(timestep {m.opt.timestep:g} s)"
             )
         held = min(max(mech, self._d_stop_low), self._d_stop_high)
-        return force - self._direction * self._lookup.force(held)
+        return force - self._direction * self._lookup.force_unchecked(held)
 
     # --- state ------------------------------------------------------------------------------
 
@@ -244,14 +291,14 @@ class Simulator:
 
         Blowing up is: a non-finite state; MuJoCo resetting the data itself (it does so on a
         NaN or huge acceleration, which would otherwise restart the run silently at t = 0);
-        or the actuator law refusing its inputs inside a callback (a ValueError there means
-        the state left the law's domain, not bad user input).
+        or the actuator law refusing its inputs inside a callback (a ValueError or an
+        arithmetic error there means the state left the law's domain, not bad user input).
         """
         self.apply(voltages)
         data, before = self.data, self.data.time
         try:
             mujoco.mj_step(self.model, data, nstep)
-        except ValueError as error:
+        except (ValueError, ArithmeticError) as error:
             raise SimulationError(
                 f"t={data.time:.6g} s: the actuator law failed inside a callback ({self.settings_text()}): "
                 f"{error}"
@@ -261,7 +308,8 @@ class Simulator:
                 f"t={before:.6g} s: MuJoCo reset the simulation after an unstable step "
                 f"({self.settings_text()})"
             )
-        if not math.isfinite(data.qpos[self._frame_x]) or not math.isfinite(data.qpos[self._q]):
+        qpos = self._views[0]
+        if not (math.isfinite(qpos[self._frame_x]) and math.isfinite(qpos[self._q])):
             raise SimulationError(f"t={data.time:.6g} s: state not finite ({self.settings_text()})")
 
     @property

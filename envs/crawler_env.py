@@ -289,11 +289,10 @@ class CrawlerEnv(MujocoEnv):
         x_before = self.sim.frame_x_m
         error = None
         try:
-            self.sim.apply(voltages)
-            # One mj_step call for the whole control period: ctrl is held, so this is
-            # Simulator.step repeated frame_skip times without a Python round trip each.
-            mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-            # MuJoCo resets the data itself on a bad acceleration and only counts a warning.
+            # One mj_step call for the whole control period (ctrl is held); Simulator.step
+            # turns a reset by MuJoCo itself, a non-finite state or a failing actuator law
+            # into SimulationError. MuJoCo only counts other warnings: check them too.
+            self.sim.step(voltages, self.frame_skip)
             self.sim.check_warnings()
             obs = self._get_obs()
             if not np.all(np.isfinite(obs)) or not np.all(np.isfinite(self.data.act)):
@@ -303,11 +302,7 @@ class CrawlerEnv(MujocoEnv):
                 raise SimulationError(
                     f"t={self.data.time:.6g} s: speed {speed:.3g} m/s beyond {MAX_SPEED_M_S:g} m/s"
                 )
-        except (SimulationError, ValueError) as exc:
-            # ValueError: the elastomer kernel refuses a state beyond its locking stretch, raised
-            # from inside the actuator callback when the state has blown up (measured: NaN
-            # velocities end in "network B stretched to I1 - 3 = inf"). apply() cannot raise
-            # it here, the action being clipped into range.
+        except SimulationError as exc:
             error = f"{type(exc).__name__}: {exc}"
         self._n_steps += 1
         energy = -self.energy_cost_weight * float(np.dot(a, a)) * self.dt

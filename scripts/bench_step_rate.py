@@ -1,18 +1,24 @@
-"""Step rate of the full model (Python callbacks) against the same scene on built-in actuators.
+"""Step rate of the full model (Python callbacks) against the same scene on built-in actuators,
+and the wall time of the Fig. 11 sweep at the default settings.
 
 Usage: .venv/bin/python scripts/bench_step_rate.py [--scenario horizontal-paper] [--steps 40000]
+       [--no-sweep]
 
 Both runs happen in this one process, interleaved and repeated, and the ratio is taken from
 the best repeat of each (the least disturbed by the rest of the machine). The full model is
 :class:`bistable_robot.simulator.Simulator` stepped through ``Simulator.step`` (controls,
 pad lag, finiteness check, callbacks); the baseline is the same scene with ``robot.xml``
 swapped for ``robot_builtin.xml`` (a built-in servo on the shuttle), stepped by a bare
-``mj_step`` loop under the same controls. Prints one JSON object.
+``mj_step`` loop under the same controls. The sweep is both of the paper's lines (h = 4 and
+4.5 mm) at 0.1, 0.2, 0.5, 1 and 2 Hz on horizontal paper, one process per core, into a
+temporary CSV. Prints one JSON object.
 """
 
 import argparse
 import json
+import tempfile
 import time
+from pathlib import Path
 
 import mujoco
 from bistable_robot.models import MODELS_DIR
@@ -57,6 +63,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="horizontal-paper", choices=sorted(SCENARIOS))
     parser.add_argument("--steps", type=int, default=40000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-sweep", action="store_true", help="skip the Fig. 11 sweep timing")
     args = parser.parse_args()
     baseline = builtin_model(args.scenario)
     full, builtin = [], []
@@ -64,9 +71,24 @@ def main() -> None:
         for _ in range(args.repeats):
             builtin.append(rate_builtin(baseline, args.steps))
             full.append(rate_full(sim, args.steps))
+    sweep = {}
+    if not args.no_sweep:
+        from bistable_robot.sweep import run_sweep
+
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            rows = run_sweep(
+                "horizontal-paper",
+                [0.1, 0.2, 0.5, 1.0, 2.0],
+                {"bias_m": [0.004, 0.0045]},
+                output=Path(folder) / "fig11.csv",
+                progress=False,
+            )
+            sweep = {"fig11_sweep_points": len(rows), "fig11_sweep_wall_s": time.perf_counter() - start}
     print(
         json.dumps(
             {
+                **sweep,
                 "scenario": args.scenario,
                 "steps": args.steps,
                 "timestep_s": baseline.opt.timestep,

@@ -1,0 +1,304 @@
+"""Speed against accuracy: every numerical setting's error against a converged reference, and
+its cost; the Pareto front; and where each integrator fails.
+
+Usage: .venv/bin/python scripts/accuracy_study.py [--output-dir docs] [--workers 2]
+
+Outputs a user reads, each a separate run per setting:
+
+- ``hp_0.5``, ``hp_1``, ``hp_2``: horizontal-paper crawl speed at 0.5, 1 and 2 Hz (mm/s);
+- ``va_1``: vertical-acrylic climbing speed at 1 Hz (mm/s);
+- ``step``: the Bi-DEA (h = 4 mm) step response at 4 kV, shuttle displacement over 0.5 s.
+
+Error of a setting = the largest over the outputs of: a speed's absolute error as a fraction
+of the speed chart's full scale, 1.5 mm/s (the Fig. 11 curve's peak; the clamped 1-2 Hz
+speeds are tenths of a mm/s, and relative errors of them would measure their smallness); the
+step response's stroke at 0.5 s, relative. (The step's trajectory itself is not convergent:
+the lightly damped shuttle bounces between the links' stops at about 100 Hz for the first
+tens of milliseconds, and where it is at a given millisecond depends on the step; its
+settled stroke converges.) Cost = wall seconds per simulated second (summed over the
+outputs, each run in one process). The reference is the default model at 0.025 ms; its own
+error is estimated against 0.05 ms (halving the step), and quoted.
+
+A setting fails when a run raises :class:`~bistable_robot.errors.SimulationError`
+(divergence, NaN, MuJoCo warning, the shuttle leaving its lookup), when a robot left without
+any voltage keeps moving (energy with no input: shuttle speed above 1 mm/s after 0.5 s of
+rest), or when a stride is physically impossible (more than 10 % beyond the shuttle's own
+stroke).
+
+Writes, as each setting finishes, ``accuracy_study.csv`` in ``<output-dir>/figures/``; at the
+end ``accuracy_study.png`` (error against cost, Pareto front marked) and the tables in
+``<output-dir>/accuracy.md`` between its markers. About 5-6 minutes on 2 cores.
+"""
+
+import argparse
+import csv
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from bistable_robot import benches
+from bistable_robot.errors import SimulationError
+from bistable_robot.gait import Voltages
+
+REFERENCE = {"timestep": 2.5e-5}
+HALF_STEP_CHECK = {"timestep": 5e-5}
+SPEED_SCALE_MM_S = 1.5
+"""Full scale of the speed chart (mm/s): the largest speed of the Fig. 11 curve (0.5 Hz)."""
+OUTPUTS = ("hp_0.5", "hp_1", "hp_2", "va_1", "step")
+CRAWLS = {
+    "hp_0.5": ("horizontal-paper", 0.5, 3),
+    "hp_1": ("horizontal-paper", 1.0, 4),
+    "hp_2": ("horizontal-paper", 2.0, 4),
+    "va_1": ("vertical-acrylic", 1.0, 4),
+}
+STEP_SECONDS = 0.5
+REST_SECONDS = 1.0
+TABLE_START, TABLE_END = "<!-- tables:start -->", "<!-- tables:end -->"
+
+
+def settings_grid() -> list[dict]:
+    """Every setting studied: label fields plus Simulator overrides."""
+    grid = [dict(REFERENCE, study="reference"), dict(HALF_STEP_CHECK, study="half-step check")]
+    for integrator in ("euler", "implicitfast", "implicit", "rk4"):
+        for dt in (5e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3):
+            grid.append({"study": "integrator x timestep", "integrator": integrator, "timestep": dt})
+    for cone in ("pyramidal", "elliptic"):
+        for impratio in (1.0, 10.0):
+            for noslip in (0, 3):
+                if (cone, impratio, noslip) != ("elliptic", 10.0, 3):  # the default, above
+                    grid.append(
+                        {"study": "contact", "cone": cone, "impratio": impratio, "noslip_iterations": noslip}
+                    )
+    for points in (25, 50, 200):
+        grid.append({"study": "lookup", "lookup_points": points})
+    for dt in (2.5e-4, 5e-4, 1e-3):
+        grid.append({"study": "fidelity", "fidelity": "axis", "timestep": dt})
+    return grid
+
+
+def _overrides(setting: dict) -> dict:
+    return {k: v for k, v in setting.items() if k != "study"}
+
+
+def _rest_speed(overrides: dict) -> float:
+    """Largest shuttle speed (m/s) over the last half of a rest with no voltage at all."""
+    from bistable_robot.simulator import Simulator
+
+    with Simulator("horizontal-paper", **overrides) as sim:
+        steps = round(REST_SECONDS / sim.model.opt.timestep)
+        fastest = 0.0
+        for k in range(steps):
+            sim.step(Voltages(0.0, 0.0, 0.0, 0.0))
+            if k > steps // 2:
+                fastest = max(fastest, abs(sim.shuttle_du_m_s))
+    return fastest
+
+
+def evaluate(setting: dict) -> dict:
+    """Every output under one setting, with its cost and failure (if any)."""
+    from bistable_robot.simulator import simulate
+
+    overrides = _overrides(setting)
+    row = dict(setting)
+    wall, simulated = 0.0, 0.0
+    try:
+        for name, (scenario, frequency, cycles) in CRAWLS.items():
+            start = time.perf_counter()
+            summary = simulate(scenario, frequency=frequency, cycles=cycles, **overrides).summary
+            wall += time.perf_counter() - start
+            simulated += cycles / frequency
+            row[name] = summary["speed_mm_s"]
+            row[f"{name}_stroke_mm"] = summary["shuttle_stroke_mm"]
+            if abs(summary["stride_mm"]) > 1.1 * summary["shuttle_stroke_mm"] + 0.01:
+                raise SimulationError(
+                    f"impossible stride: {summary['stride_mm']:.3f} mm per cycle against a "
+                    f"{summary['shuttle_stroke_mm']:.3f} mm shuttle stroke ({name})"
+                )
+        start = time.perf_counter()
+        bench_settings = {k: v for k, v in overrides.items() if k != "fidelity"}
+        t, u = benches.step_response(4e-3, seconds=STEP_SECONDS, **bench_settings)
+        wall += time.perf_counter() - start
+        simulated += STEP_SECONDS
+        row["step"] = json.dumps([round(float(x), 12) for x in np.interp(np.arange(1, 501) * 1e-3, t, u)])
+        rest = _rest_speed(overrides)
+        if rest > 1e-3:
+            raise SimulationError(f"energy with no input: the shuttle still moves at {rest:.3g} m/s at rest")
+        row["failure"] = ""
+    except SimulationError as error:
+        row["failure"] = str(error).split("\n")[0][:200]
+    row["wall_per_sim_s"] = wall / simulated if simulated else float("nan")
+    return row
+
+
+def errors(row: dict, reference: dict) -> dict:
+    """Error of each output against the reference (see the module docstring)."""
+    out = {}
+    for name in CRAWLS:
+        if name in row:
+            out[name] = abs(row[name] - reference[name]) / SPEED_SCALE_MM_S
+    if "step" in row:
+        u, ref = json.loads(row["step"])[-1], json.loads(reference["step"])[-1]
+        out["step"] = abs(u - ref) / abs(ref)
+    return out
+
+
+def pareto(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of the points no other point beats in both cost and error."""
+    front = []
+    for i, (c, e) in enumerate(points):
+        if not any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for c2, e2 in points):
+            front.append(i)
+    return front
+
+
+def _label(row: dict) -> str:
+    keys = [
+        k
+        for k in row
+        if k
+        in ("integrator", "timestep", "cone", "impratio", "noslip_iterations", "lookup_points", "fidelity")
+    ]
+    return ", ".join(f"{k}={row[k]:g}" if isinstance(row[k], float) else f"{k}={row[k]}" for k in keys)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output-dir", type=Path, default=Path("docs"))
+    parser.add_argument("--workers", type=int, default=os.cpu_count())
+    args = parser.parse_args()
+    figures = args.output_dir / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    grid = settings_grid()
+    rows = []
+    columns = [
+        "study",
+        "integrator",
+        "timestep",
+        "cone",
+        "impratio",
+        "noslip_iterations",
+        "lookup_points",
+        "fidelity",
+        *CRAWLS,
+        *(f"{n}_stroke_mm" for n in CRAWLS),
+        "wall_per_sim_s",
+        "failure",
+        "step",
+    ]
+    with (
+        (figures / "accuracy_study.csv").open("w", newline="") as f,
+        ProcessPoolExecutor(args.workers) as pool,
+    ):
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        for future in as_completed([pool.submit(evaluate, s) for s in grid]):
+            row = future.result()
+            rows.append(row)
+            writer.writerow(row)
+            f.flush()
+            print(
+                _label(row) or row["study"], row["failure"] or f"{row['wall_per_sim_s']:.3f} s/s", flush=True
+            )
+    reference = next(r for r in rows if r["study"] == "reference")
+    for row in rows:
+        row["errors"] = errors(row, reference) if not row["failure"] else {}
+        row["error"] = max(row["errors"].values()) if row["errors"] else float("nan")
+    ok = [r for r in rows if not r["failure"] and r["study"] != "reference"]
+    front = {id(ok[i]) for i in pareto([(r["wall_per_sim_s"], r["error"]) for r in ok])}
+    half = next(r for r in rows if r["study"] == "half-step check")
+
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    for study, marker in (
+        ("integrator x timestep", "o"),
+        ("contact", "s"),
+        ("lookup", "^"),
+        ("fidelity", "D"),
+        ("half-step check", "*"),
+    ):
+        pts = [r for r in ok if r["study"] == study]
+        ax.scatter(
+            [r["wall_per_sim_s"] for r in pts],
+            [max(r["error"], 1e-6) for r in pts],
+            marker=marker,
+            label=study,
+            alpha=0.8,
+        )
+    pts = sorted((r for r in ok if id(r) in front), key=lambda r: r["wall_per_sim_s"])
+    ax.plot(
+        [r["wall_per_sim_s"] for r in pts],
+        [max(r["error"], 1e-6) for r in pts],
+        "k--",
+        lw=1,
+        label="Pareto front",
+    )
+    for r in pts:
+        ax.annotate(
+            _label(r),
+            (r["wall_per_sim_s"], max(r["error"], 1e-6)),
+            fontsize=5,
+            xytext=(3, 3),
+            textcoords="offset points",
+        )
+    ax.axhline(half["error"], color="0.5", lw=0.8, ls=":", label="reference's own error (0.05 vs 0.025 ms)")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="wall seconds per simulated second (one core)",
+        ylabel="largest relative error against the reference",
+        title="Speed against accuracy",
+    )
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(figures / "accuracy_study.png", dpi=130)
+    plt.close(fig)
+
+    lines = [
+        f"Reference: default model at 0.025 ms. Its error, estimated by halving the step (0.05 ms against "
+        f"0.025 ms): {half['error']:.2e}.",
+        "",
+        "| setting | error | wall s per sim s | Pareto | failure |",
+        "|---|---|---|---|---|",
+    ]
+    for r in sorted(rows, key=lambda r: (r["study"], _label(r))):
+        if r["study"] == "reference":
+            continue
+        error = "" if r["failure"] else f"{r['error']:.2e}"
+        mark = "yes" if id(r) in front else ""
+        lines.append(
+            f"| {r['study']}: {_label(r)} | {error} | {r['wall_per_sim_s']:.3f} | {mark} | {r['failure']} |"
+        )
+    lines += [
+        "",
+        "Stability map (integrator x timestep): ok, or the first failure.",
+        "",
+        "| integrator | "
+        + " | ".join(f"{dt * 1e3:g} ms" for dt in (5e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3))
+        + " |",
+        "|---|" + "---|" * 6,
+    ]
+    for integrator in ("euler", "implicitfast", "implicit", "rk4"):
+        cells = []
+        for dt in (5e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3):
+            r = next(x for x in rows if x.get("integrator") == integrator and x.get("timestep") == dt)
+            cells.append(f"fails: {r['failure'][:70]}" if r["failure"] else f"ok ({r['error']:.1e})")
+        lines.append(f"| {integrator} | " + " | ".join(cells) + " |")
+    doc = args.output_dir / "accuracy.md"
+    text = doc.read_text() if doc.exists() else f"{TABLE_START}\n{TABLE_END}\n"
+    head, rest = text.split(TABLE_START, 1)
+    _, tail = rest.split(TABLE_END, 1)
+    doc.write_text(f"{head}{TABLE_START}\n" + "\n".join(lines) + f"\n{TABLE_END}{tail}")
+    (figures / "accuracy_study.json").write_text(
+        json.dumps([{k: v for k, v in r.items() if k != "step"} for r in rows], indent=1) + "\n"
+    )
+
+
+if __name__ == "__main__":
+    main()
