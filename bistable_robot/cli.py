@@ -138,9 +138,9 @@ def _cmd_validate(args) -> int:
         if args.json == "-":
             print(text)
         else:
-            from pathlib import Path
+            from bistable_robot.atomic import atomic_write
 
-            Path(args.json).write_text(text + "\n")
+            atomic_write(args.json, text + "\n")
     return 0
 
 

@@ -28,6 +28,10 @@ from typing import NamedTuple
 from bistable_robot._checks import require_in_range, require_non_negative
 from bistable_robot.pad import PadParams
 
+MAX_ACTUATOR_VOLTAGE_V = 4000.0
+"""Highest sector voltage (V): the paper's drive level, and the simulator's control 1. The
+calibrated I-DEA pulls in at 5.5 kV (``dea.pull_in_voltage``); the paper never went past 4 kV."""
+
 
 class Voltages(NamedTuple):
     """The four control voltages (V)."""
@@ -71,8 +75,8 @@ class Gait:
 
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
-        require_non_negative("actuator_voltage_v", self.actuator_voltage_v)
-        require_non_negative("pad_voltage_v", self.pad_voltage_v)
+        require_in_range("actuator_voltage_v", self.actuator_voltage_v, 0.0, MAX_ACTUATOR_VOLTAGE_V)
+        require_in_range("pad_voltage_v", self.pad_voltage_v, 0.0, PadParams.max_voltage_v)
         require_in_range("phase_split", self.phase_split, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
         shorter_step_s = min(self.phase_split, 1.0 - self.phase_split) * self.period_s
         require_non_negative("actuator_delay_s", self.actuator_delay_s)

@@ -302,12 +302,22 @@ def compile_model(xml: str, assets: dict[str, bytes] | None = None) -> mujoco.Mj
 
 
 def load_model(path: str | os.PathLike[str]) -> mujoco.MjModel:
-    """Load an ``.xml`` (compiled) or ``.mjb`` file while callbacks are installed."""
+    """Load an ``.xml`` (compiled) or ``.mjb`` file while callbacks are installed.
+
+    Raises:
+        ValueError: naming the path, if it does not exist or MuJoCo cannot parse or compile it.
+    """
     path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ValueError(f"path={path!r} does not exist or is not a file; a MuJoCo .xml or .mjb is required")
     with suspended():
-        if path.endswith(".mjb"):
-            return mujoco.MjModel.from_binary_path(path)
-        return mujoco.MjModel.from_xml_path(path)
+        try:
+            if path.endswith(".mjb"):
+                return mujoco.MjModel.from_binary_path(path)
+            return mujoco.MjModel.from_xml_path(path)
+        except ValueError as error:
+            first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise ValueError(f"path={path!r} is not a model MuJoCo can load: {first}") from error
 
 
 def compile_spec(spec: mujoco.MjSpec) -> mujoco.MjModel:

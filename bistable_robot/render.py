@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bistable_robot.atomic import atomic_write
 from bistable_robot.scenes import SCENARIOS
 
 DEFAULT_CAMERA = "track"
@@ -301,21 +302,29 @@ def render_video(
                 # The shadow-map and mirror passes dominate the cost of software rendering.
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
-            with mediapy.VideoWriter(output, shape=(height, width), fps=fps) as writer:
-                for k in tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=not progress):
-                    # Frame k shows the state at k / fps, to within half a timestep.
-                    while data.time < k / fps - half_step:
-                        sim.step(gait(data.time, sim))
-                    sim.check_warnings()
-                    tick = time.perf_counter()
-                    renderer.update_scene(data, camera=camera)
-                    command = gait(data.time, sim)
-                    outer, middle = command.outer_pads > 0.0, command.middle_pad > 0.0
-                    lines = _frame_lines(
-                        data.time, gait.phase(data.time), (outer, middle, outer), sim.pad_levels
-                    )
-                    writer.add_image(_draw_text(renderer.render(), lines, font))
-                    draw_s += time.perf_counter() - tick
+
+            def write_frames(path: str) -> None:
+                nonlocal draw_s
+                with mediapy.VideoWriter(path, shape=(height, width), fps=fps) as writer:
+                    bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=not progress)
+                    for k in bar:
+                        # Frame k shows the state at k / fps, to within half a timestep.
+                        while data.time < k / fps - half_step:
+                            sim.step(gait(data.time, sim))
+                        sim.check_warnings()
+                        tick = time.perf_counter()
+                        renderer.update_scene(data, camera=camera)
+                        command = gait(data.time, sim)
+                        outer, middle = command.outer_pads > 0.0, command.middle_pad > 0.0
+                        lines = _frame_lines(
+                            data.time, gait.phase(data.time), (outer, middle, outer), sim.pad_levels
+                        )
+                        writer.add_image(_draw_text(renderer.render(), lines, font))
+                        draw_s += time.perf_counter() - tick
+
+            # Through a temporary .mp4 (ffmpeg picks the format by extension): a run that fails
+            # or is killed leaves no partial video under the name asked for.
+            atomic_write(output, write_frames, suffix=".mp4")
         finally:
             if renderer is not None:
                 renderer.close()
@@ -348,8 +357,7 @@ def _even_pixels(text: str) -> int:
 
 
 def _cmd_render(args) -> int:
-    # Before anything imports mujoco: MUJOCO_GL is read only then.
-    choose_gl_backend()
+    # render_video checks its inputs, then chooses the GL backend before importing mujoco.
     result = render_video(
         args.scenario,
         frequency=args.frequency,

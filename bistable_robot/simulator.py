@@ -36,7 +36,7 @@ from bistable_robot import mjcb
 from bistable_robot.calibration import calibrated_bidea, calibrated_geometry, calibrated_pad
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.errors import SimulationError
-from bistable_robot.gait import Gait, Voltages
+from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Gait, Voltages
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
     BENCHES,
@@ -49,7 +49,7 @@ from bistable_robot.scenes import (
     unknown_name,
 )
 
-ACTUATOR_REFERENCE_V = 4000.0
+ACTUATOR_REFERENCE_V = MAX_ACTUATOR_VOLTAGE_V
 """Sector voltage (V) at shuttle (or ``sector_i``) control 1."""
 
 PADS = ("front", "middle", "rear")
@@ -421,6 +421,8 @@ def simulate(
     for key in overrides:
         if key not in OVERRIDES:
             raise unknown_name("override", key, OVERRIDES)
+    if not (isinstance(sample_every_s, int | float) and math.isfinite(sample_every_s) and sample_every_s > 0):
+        raise ValueError(f"sample_every_s={sample_every_s!r} must be a finite number of seconds > 0")
     if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 2:
         raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
     gait_args = {k: v for k, v in overrides.items() if k in GAIT_OVERRIDES}

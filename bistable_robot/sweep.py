@@ -33,12 +33,12 @@ import math
 import multiprocessing
 import numbers
 import os
-import tempfile
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from bistable_robot.atomic import atomic_write
 from bistable_robot.scenes import GAIT_OVERRIDES, OVERRIDES, SCENARIOS, unknown_name
 
 BASE_COLUMNS = ("scenario", "frequency_hz")
@@ -284,27 +284,6 @@ def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[
 # --- the CSV --------------------------------------------------------------------------------
 
 
-def _atomic_write(path: Path, write: Callable[[str], None] | str) -> None:
-    """Write ``path`` through a temporary file in its folder and ``os.replace``: a reader sees the
-    old file or the new one, never half of one. ``write`` is the text, or a function writing to a
-    given temporary path."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        if isinstance(write, str):
-            with os.fdopen(fd, "w", newline="") as f:
-                f.write(write)
-                f.flush()
-                os.fsync(f.fileno())
-        else:
-            os.close(fd)
-            write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _line(values: Iterable) -> str:
     buffer = io.StringIO()
     csv.writer(buffer, lineterminator="\n").writerow(values)
@@ -325,7 +304,7 @@ def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
     complete = text[: text.rfind("\n") + 1]
     rows = list(csv.reader(io.StringIO(complete)))
     if not rows:
-        _atomic_write(path, _line(header))
+        atomic_write(path, _line(header))
         return header, []
     existing = rows[0]
     if sorted(existing) != sorted(header):
@@ -338,7 +317,7 @@ def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
         body = body[:-1]  # a line cut at a quoted newline; cannot happen with _cell, kept for safety
         complete = _line(existing) + "".join(_line(r) for r in body)
     if complete != text:
-        _atomic_write(path, complete)
+        atomic_write(path, complete)
     return existing, [{c: _typed(c, v) for c, v in zip(existing, r, strict=True)} for r in body]
 
 
@@ -539,7 +518,7 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     ax.grid(True, which="both", alpha=0.3)
     if lines:
         ax.legend(fontsize=8)
-    _atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
+    atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
     return png_path
 
 

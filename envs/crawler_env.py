@@ -9,7 +9,9 @@ and compiling it while callbacks are installed fails (FIELD_NOTES 3, trap 2).
 
 from __future__ import annotations
 
+import atexit
 import math
+import weakref
 
 import gymnasium as gym
 import mujoco
@@ -23,6 +25,17 @@ from bistable_robot.render import choose_gl_backend
 from bistable_robot.simulator import ACTUATOR_REFERENCE_V, SCENARIOS, Simulator, scene_path
 
 ACTION_SCALE_V = (ACTUATOR_REFERENCE_V, ACTUATOR_REFERENCE_V, 2500.0, 2500.0)
+
+_OPEN_ENVS: weakref.WeakSet = weakref.WeakSet()
+"""Envs not closed yet, closed at interpreter exit (see :meth:`CrawlerEnv.close`)."""
+
+
+@atexit.register
+def _close_open_envs() -> None:
+    for env in list(_OPEN_ENVS):
+        env.close()
+
+
 """Volts at action 1 of each action component: Sector I, Sector II (4 kV, the paper's actuator
 voltage), outer pads, middle pad (2.5 kV, the highest voltage of the paper's pad tests, where
 the adhesion level is 1)."""
@@ -210,6 +223,7 @@ class CrawlerEnv(MujocoEnv):
         self._resolve_addresses()
         self._n_steps = 0
         self._last_obs = self._get_obs()
+        _OPEN_ENVS.add(self)
 
     # --- MujocoEnv hooks --------------------------------------------------------------------
 
@@ -284,7 +298,13 @@ class CrawlerEnv(MujocoEnv):
 
     def step(self, action):
         self._require_open()
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(4), 0.0, 1.0)
+        raw = np.asarray(action, dtype=np.float64)
+        if raw.size != 4 or not np.all(np.isfinite(raw)):
+            raise ValueError(
+                f"action={action!r} must be 4 finite numbers (Sector I, Sector II, outer pads, middle pad), "
+                "each in [0, 1] (values outside are clipped)"
+            )
+        a = np.clip(raw.reshape(4), 0.0, 1.0)
         voltages = Voltages(*(float(v) * scale for v, scale in zip(a, ACTION_SCALE_V, strict=True)))
         x_before = self.sim.frame_x_m
         error = None
@@ -385,7 +405,12 @@ class CrawlerEnv(MujocoEnv):
             raise RuntimeError("this CrawlerEnv is closed; make a new one")
 
     def close(self) -> None:
-        """Close the renderer and unregister the Simulator's callbacks; safe to call twice."""
+        """Close the renderer and unregister the Simulator's callbacks; safe to call twice.
+
+        Envs still open when the interpreter exits are closed by an ``atexit`` hook: their GL
+        contexts' ``__del__`` would otherwise run during interpreter shutdown, after the
+        modules it needs are gone, and print tracebacks (FIELD_NOTES 3.10)."""
+        _OPEN_ENVS.discard(self)
         self._closed = True
         renderer = getattr(self, "mujoco_renderer", None)
         if renderer is not None:

@@ -12,12 +12,13 @@ Outputs a user reads, each a separate run per setting:
 Error of a setting = the largest over the outputs of: a speed's absolute error as a fraction
 of the speed chart's full scale, 1.5 mm/s (the Fig. 11 curve's peak; the clamped 1-2 Hz
 speeds are tenths of a mm/s, and relative errors of them would measure their smallness); the
-step response's stroke at 0.5 s, relative. (The step's trajectory itself is not convergent:
-the lightly damped shuttle bounces between the links' stops at about 100 Hz for the first
-tens of milliseconds, and where it is at a given millisecond depends on the step; its
-settled stroke converges.) Cost = wall seconds per simulated second (summed over the
-outputs, each run in one process). The reference is the default model at 0.025 ms; its own
-error is estimated against 0.05 ms (halving the step), and quoted.
+step response's stroke at 0.5 s, relative. The step response's trajectory is reported
+separately (``step_trajectory``: the largest displacement error over the 0.5 s, relative to
+the stroke): the lightly damped shuttle bounces between the links' stops at about 100 Hz
+for the first tens of milliseconds, and the trajectory converges only below about 10 us.
+Cost = wall seconds per simulated second (summed over the outputs, each run in one
+process). The reference runs the crawls at 12.5 us and the step at 3.1 us; its own error is
+estimated by halving both steps, and quoted.
 
 A setting fails when a run raises :class:`~bistable_robot.errors.SimulationError`
 (divergence, NaN, MuJoCo warning, the shuttle leaving its lookup), when a robot left without
@@ -45,11 +46,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from bistable_robot import benches
+from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
 
-REFERENCE = {"timestep": 2.5e-5}
-HALF_STEP_CHECK = {"timestep": 5e-5}
+REFERENCE = {"timestep": 1.25e-5, "step_timestep": 3.125e-6}
+HALF_STEP_CHECK = {"timestep": 6.25e-6, "step_timestep": 1.5625e-6}
+"""The reference: crawls at 12.5 us, the step response at 3.1 us (its bounce between the
+links' stops converges only below about 10 us); and the same at half the steps."""
 SPEED_SCALE_MM_S = 1.5
 """Full scale of the speed chart (mm/s): the largest speed of the Fig. 11 curve (0.5 Hz)."""
 OUTPUTS = ("hp_0.5", "hp_1", "hp_2", "va_1", "step")
@@ -62,6 +66,17 @@ CRAWLS = {
 STEP_SECONDS = 0.5
 REST_SECONDS = 1.0
 TABLE_START, TABLE_END = "<!-- tables:start -->", "<!-- tables:end -->"
+SETTING_KEYS = (
+    "integrator",
+    "timestep",
+    "step_timestep",
+    "cone",
+    "impratio",
+    "noslip_iterations",
+    "lookup_points",
+    "fidelity",
+)
+"""The fields of a setting (besides its study), in label and CSV column order."""
 
 
 def settings_grid() -> list[dict]:
@@ -85,7 +100,7 @@ def settings_grid() -> list[dict]:
 
 
 def _overrides(setting: dict) -> dict:
-    return {k: v for k, v in setting.items() if k != "study"}
+    return {k: v for k, v in setting.items() if k not in ("study", "step_timestep")}
 
 
 def _rest_speed(overrides: dict) -> float:
@@ -124,6 +139,8 @@ def evaluate(setting: dict) -> dict:
                 )
         start = time.perf_counter()
         bench_settings = {k: v for k, v in overrides.items() if k != "fidelity"}
+        if "step_timestep" in setting:
+            bench_settings["timestep"] = setting["step_timestep"]
         t, u = benches.step_response(4e-3, seconds=STEP_SECONDS, **bench_settings)
         wall += time.perf_counter() - start
         simulated += STEP_SECONDS
@@ -139,14 +156,18 @@ def evaluate(setting: dict) -> dict:
 
 
 def errors(row: dict, reference: dict) -> dict:
-    """Error of each output against the reference (see the module docstring)."""
+    """Error of each output against the reference (see the module docstring): speeds as a
+    fraction of the chart's full scale, ``step`` the settled stroke (relative), and
+    ``step_trajectory`` the largest displacement error over the 0.5 s (relative to the
+    stroke), which is reported but not part of the combined error."""
     out = {}
     for name in CRAWLS:
         if name in row:
             out[name] = abs(row[name] - reference[name]) / SPEED_SCALE_MM_S
     if "step" in row:
-        u, ref = json.loads(row["step"])[-1], json.loads(reference["step"])[-1]
-        out["step"] = abs(u - ref) / abs(ref)
+        u, ref = np.array(json.loads(row["step"])), np.array(json.loads(reference["step"]))
+        out["step"] = float(abs(u[-1] - ref[-1]) / abs(ref[-1]))
+        out["step_trajectory"] = float(np.max(np.abs(u - ref)) / abs(ref[-1]))
     return out
 
 
@@ -160,12 +181,7 @@ def pareto(points: list[tuple[float, float]]) -> list[int]:
 
 
 def _label(row: dict) -> str:
-    keys = [
-        k
-        for k in row
-        if k
-        in ("integrator", "timestep", "cone", "impratio", "noslip_iterations", "lookup_points", "fidelity")
-    ]
+    keys = [k for k in SETTING_KEYS if k in row]
     return ", ".join(f"{k}={row[k]:g}" if isinstance(row[k], float) else f"{k}={row[k]}" for k in keys)
 
 
@@ -180,13 +196,7 @@ def main() -> None:
     rows = []
     columns = [
         "study",
-        "integrator",
-        "timestep",
-        "cone",
-        "impratio",
-        "noslip_iterations",
-        "lookup_points",
-        "fidelity",
+        *SETTING_KEYS,
         *CRAWLS,
         *(f"{n}_stroke_mm" for n in CRAWLS),
         "wall_per_sim_s",
@@ -210,7 +220,9 @@ def main() -> None:
     reference = next(r for r in rows if r["study"] == "reference")
     for row in rows:
         row["errors"] = errors(row, reference) if not row["failure"] else {}
-        row["error"] = max(row["errors"].values()) if row["errors"] else float("nan")
+        combined = [v for k, v in row["errors"].items() if k != "step_trajectory"]
+        row["error"] = max(combined) if combined else float("nan")
+        row["step_trajectory_error"] = row["errors"].get("step_trajectory", float("nan"))
     ok = [r for r in rows if not r["failure"] and r["study"] != "reference"]
     front = {id(ok[i]) for i in pareto([(r["wall_per_sim_s"], r["error"]) for r in ok])}
     half = next(r for r in rows if r["study"] == "half-step check")
@@ -247,7 +259,7 @@ def main() -> None:
             xytext=(3, 3),
             textcoords="offset points",
         )
-    ax.axhline(half["error"], color="0.5", lw=0.8, ls=":", label="reference's own error (0.05 vs 0.025 ms)")
+    ax.axhline(half["error"], color="0.5", lw=0.8, ls=":", label="reference's own error (halved steps)")
     ax.set(
         xscale="log",
         yscale="log",
@@ -257,24 +269,28 @@ def main() -> None:
     )
     ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(figures / "accuracy_study.png", dpi=130)
+    png = figures / "accuracy_study.png"
+    atomic_write(png, lambda tmp: fig.savefig(tmp, dpi=130, format="png"), suffix=".png")
     plt.close(fig)
 
+    ref_speeds = ", ".join(f"{n} {reference[n]:.4f}" for n in CRAWLS)
+    ref_stroke = json.loads(reference["step"])[-1] * 1e3
     lines = [
-        f"Reference: default model at 0.025 ms. Its error, estimated by halving the step (0.05 ms against "
-        f"0.025 ms): {half['error']:.2e}.",
+        f"Reference (crawls at 12.5 us, step at 3.1 us): {ref_speeds} mm/s; settled step stroke "
+        f"{ref_stroke:.4f} mm. Its own error, estimated by halving both steps: {half['error']:.2e} "
+        f"(per output: " + ", ".join(f"{k} {v:.1e}" for k, v in half["errors"].items()) + ").",
         "",
-        "| setting | error | wall s per sim s | Pareto | failure |",
-        "|---|---|---|---|---|",
+        "| setting | error | step trajectory error | wall s per sim s | Pareto | failure |",
+        "|---|---|---|---|---|---|",
     ]
     for r in sorted(rows, key=lambda r: (r["study"], _label(r))):
         if r["study"] == "reference":
             continue
         error = "" if r["failure"] else f"{r['error']:.2e}"
+        trajectory = "" if r["failure"] else f"{r['step_trajectory_error']:.2e}"
         mark = "yes" if id(r) in front else ""
-        lines.append(
-            f"| {r['study']}: {_label(r)} | {error} | {r['wall_per_sim_s']:.3f} | {mark} | {r['failure']} |"
-        )
+        cells = f"| {r['study']}: {_label(r)} | {error} | {trajectory} | {r['wall_per_sim_s']:.3f}"
+        lines.append(f"{cells} | {mark} | {r['failure']} |")
     lines += [
         "",
         "Stability map (integrator x timestep): ok, or the first failure.",
@@ -290,13 +306,10 @@ def main() -> None:
             r = next(x for x in rows if x.get("integrator") == integrator and x.get("timestep") == dt)
             cells.append(f"fails: {r['failure'][:70]}" if r["failure"] else f"ok ({r['error']:.1e})")
         lines.append(f"| {integrator} | " + " | ".join(cells) + " |")
-    doc = args.output_dir / "accuracy.md"
-    text = doc.read_text() if doc.exists() else f"{TABLE_START}\n{TABLE_END}\n"
-    head, rest = text.split(TABLE_START, 1)
-    _, tail = rest.split(TABLE_END, 1)
-    doc.write_text(f"{head}{TABLE_START}\n" + "\n".join(lines) + f"\n{TABLE_END}{tail}")
-    (figures / "accuracy_study.json").write_text(
-        json.dumps([{k: v for k, v in r.items() if k != "step"} for r in rows], indent=1) + "\n"
+    write_between_markers(args.output_dir / "accuracy.md", TABLE_START, TABLE_END, "\n".join(lines))
+    atomic_write(
+        figures / "accuracy_study.json",
+        json.dumps([{k: v for k, v in r.items() if k != "step"} for r in rows], indent=1) + "\n",
     )
 
 

@@ -21,6 +21,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import bistable_robot
+from bistable_robot.atomic import atomic_write
 from bistable_robot.simulator import SCENARIOS, simulate
 
 PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}
@@ -128,7 +129,7 @@ def main() -> None:
             out.write(json.dumps(row) + "\n")
             out.flush()
             print(json.dumps(row), flush=True)
-    (args.output_dir / "crawl_report.md").write_text(_markdown(rows))
+    atomic_write(args.output_dir / "crawl_report.md", _markdown(rows))
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ its literature range, 0.1 s; labelled as such, not used anywhere else). Writes i
 
 import argparse
 import csv
+import io
 import json
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -24,6 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from bistable_robot import pad, validation
+from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.calibration import PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
@@ -39,15 +41,16 @@ def _sensitivity_crawl(frequency: float) -> dict:
 
 
 def _write(path: Path, header: list[str], rows: list[list]) -> None:
-    with path.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        writer.writerows(rows)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    atomic_write(path, buffer.getvalue())
 
 
 def _save(fig, path: Path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"), suffix=".png")
     plt.close(fig)
 
 
@@ -176,18 +179,14 @@ def main() -> None:
         results = validation.run_all(validation.RUNS, executor=pool)
         table = validation.validate(results=results)
         sensitivity = {f: future.result() for f, future in pending.items()}
-    (args.output_dir / "validation.json").write_text(json.dumps(table, indent=2) + "\n")
+    atomic_write(args.output_dir / "validation.json", json.dumps(table, indent=2) + "\n")
     fig_4b(results, figures)
     fig_6a(results, figures)
     fig_6b(results, figures)
     fig_6c(results, figures)
     fig_8(figures)
     fig_11(results, sensitivity, figures)
-    doc = args.output_dir / "validation.md"
-    text = doc.read_text() if doc.exists() else f"{TABLE_START}\n{TABLE_END}\n"
-    head, rest = text.split(TABLE_START, 1)
-    _, tail = rest.split(TABLE_END, 1)
-    doc.write_text(f"{head}{TABLE_START}\n{_markdown_table(table)}\n{TABLE_END}{tail}")
+    write_between_markers(args.output_dir / "validation.md", TABLE_START, TABLE_END, _markdown_table(table))
     print(validation.format_table(table))
 
 

@@ -1,0 +1,133 @@
+"""The bad-input battery: every public entry point answers bad input with a ValueError that
+names the parameter, the value and what is allowed; the CLI prints that one line, exit 2."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bistable_robot import mjcb
+from bistable_robot.cli import main
+from bistable_robot.dea import DEAGeometry
+from bistable_robot.elastomer import Elastomer
+from bistable_robot.gait import Gait
+from bistable_robot.mechanism import MechanismLookup, MechanismParams, mechanism_force
+from bistable_robot.pad import PadParams
+from bistable_robot.simulator import Simulator, simulate
+
+NAN, INF = float("nan"), float("inf")
+HP = "horizontal-paper"
+
+API_CASES = [
+    # (id, call, words the message must contain)
+    ("mechanism bias nan", lambda: MechanismParams(bias_m=NAN), ["bias_m", "nan"]),
+    ("mechanism bias negative", lambda: MechanismParams(bias_m=-1e-3), ["bias_m", "-0.001", "allowed"]),
+    ("mechanism zero link width", lambda: MechanismParams(bias_m=4e-3, link_width_m=0.0), ["link_width_m"]),
+    ("mechanism force beyond 2h", lambda: mechanism_force(0.01, bias=4e-3), ["displacement", "allowed"]),
+    ("lookup outside its range", lambda: MechanismLookup.build(MechanismParams(bias_m=4e-3)).force(1.0),
+     ["displacement", "allowed"]),
+    ("pad diameter inf", lambda: PadParams(diameter_m=INF), ["diameter_m", "inf"]),
+    ("pad release time zero", lambda: PadParams(release_time_s=0.0), ["release_time_s", "allowed"]),
+    ("elastomer negative modulus", lambda: Elastomer(shear_modulus_a_pa=-1.0), ["shear_modulus_a_pa"]),
+    ("geometry nan width", lambda: DEAGeometry(electrode_width_m=NAN), ["electrode_width_m"]),
+    ("gait zero frequency", lambda: Gait(frequency_hz=0.0), ["frequency_hz", "allowed"]),
+    ("gait voltage beyond the drive", lambda: Gait(frequency_hz=1.0, actuator_voltage_v=9000.0),
+     ["actuator_voltage_v", "9000", "allowed"]),
+    ("gait pad voltage beyond breakdown", lambda: Gait(frequency_hz=1.0, pad_voltage_v=6000.0),
+     ["pad_voltage_v", "allowed"]),
+    ("gait delay longer than a step", lambda: Gait(frequency_hz=4.0, actuator_delay_s=0.2),
+     ["actuator_delay_s", "frequency_hz"]),
+    ("model file missing", lambda: mjcb.load_model("/nonexistent/robot.xml"), ["path", "does not exist"]),
+    ("simulator unknown scenario", lambda: Simulator("horizontal-papr"),
+     ["scenario", "did you mean 'horizontal-paper'"]),
+    ("simulator zero bias", lambda: Simulator(HP, bias_m=0.0), ["bias_m", "allowed"]),
+    ("simulator nan timestep", lambda: Simulator(HP, timestep=NAN), ["timestep", "allowed"]),
+    ("simulator unknown integrator", lambda: Simulator(HP, integrator="leapfrog"),
+     ["integrator", "allowed"]),
+    ("simulator negative engage time", lambda: Simulator(HP, pad_engage_time_s=-1.0),
+     ["engage_time_s"]),
+    ("simulator lookup too coarse", lambda: Simulator(HP, lookup_points=3), ["lookup_points"]),
+    ("simulator unknown cone", lambda: Simulator(HP, cone="round"), ["cone", "allowed"]),
+    ("simulator impratio below 1", lambda: Simulator(HP, impratio=0.5), ["impratio"]),
+    ("simulator negative noslip", lambda: Simulator(HP, noslip_iterations=-1),
+     ["noslip_iterations"]),
+    ("simulator unknown fidelity", lambda: Simulator(HP, fidelity="2d"), ["fidelity", "allowed"]),
+    ("simulate nan frequency", lambda: simulate(HP, frequency=NAN), ["frequency_hz", "nan"]),
+    ("simulate frequency the timestep cannot resolve", lambda: simulate(HP, frequency=50.0,
+     actuator_delay_s=0.0), ["frequency", "100 steps"]),
+    ("simulate fractional cycles", lambda: simulate(HP, frequency=1.0, cycles=2.5), ["cycles"]),
+    ("simulate unknown override", lambda: simulate(HP, frequency=1.0, bias=4e-3),
+     ["override", "did you mean 'bias_m'"]),
+    ("simulate a bench", lambda: simulate("bench-actuator", frequency=1.0), ["scenario", "allowed"]),
+    ("simulate negative sampling", lambda: simulate(HP, frequency=1.0, sample_every_s=-1.0),
+     ["sample_every_s"]),
+    ("simulate pad voltage beyond breakdown", lambda: simulate(HP, frequency=1.0,
+     pad_voltage_v=6000.0), ["pad_voltage_v", "allowed"]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("call", "words"), [c[1:] for c in API_CASES], ids=[c[0] for c in API_CASES])
+def test_api_bad_input_names_parameter_value_and_range(call, words):
+    with pytest.raises(ValueError) as error:
+        call()
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_model_that_does_not_parse_names_the_file(tmp_path):
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<mujoco><worldbody><body></mujoco>")
+    with pytest.raises(ValueError, match=r"broken\.xml"):
+        mjcb.load_model(broken)
+
+
+def test_env_constructor_and_step_check_their_inputs():
+    import gymnasium as gym
+
+    with pytest.raises(ValueError, match="bias_m"):
+        gym.make("BistableRobot/HorizontalPaper-v0", bias_m=-1.0)
+    with gym.make("BistableRobot/HorizontalPaper-v0") as env:
+        env.reset(seed=0)
+        for bad in (np.array([0.0, 1.0, np.nan, 0.0]), np.zeros(3)):
+            with pytest.raises(ValueError, match="action"):
+                env.step(bad)
+
+
+CLI_CASES = [
+    ["crawl", "--scenario", HP, "--frequency", "nan"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--bias", "-4"],
+    ["crawl", "--scenario", "nowhere", "--frequency", "1"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--set", "pad_voltage_v=9000"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--timestep", "0"],
+    ["mechanism", "--bias", "-1"],
+    ["bidea", "--voltage", "abc"],
+    ["render", "--scenario", HP, "--frequency", "1", "--seconds", "-2", "-o", "x.mp4"],
+    ["render", "--scenario", HP, "--frequency", "1", "--seconds", "1", "-o", "x.avi"],
+    ["sweep", "--scenario", HP, "--frequencies", "1,x", "-o", "s.csv"],
+    [
+        "sweep",
+        "--scenario",
+        HP,
+        "--frequencies",
+        "1",
+        "--param",
+        "bais_m=0.004",
+        "-o",
+        "s.csv",
+    ],
+    ["validate", "--ids", "speed_everything"],
+    ["no-such-command"],
+]
+
+
+@pytest.mark.parametrize("argv", CLI_CASES, ids=[" ".join(a[:2]) + f" #{i}" for i, a in enumerate(CLI_CASES)])
+def test_cli_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # nothing may be written by a refused command, but just in case
+    try:
+        code = main(argv)
+    except SystemExit as exit_:  # argparse's own usage errors
+        code = exit_.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert err and "\n" not in err and "Traceback" not in err
+    assert not any(Path(tmp_path).iterdir())
