@@ -1,7 +1,8 @@
 """The ``bistable-robot`` console script.
 
 Every subcommand has ``--help``. Bad input prints one line (the ValueError's message, which
-names the parameter, its value and what is allowed) and exits 2; a problem with no
+names the parameter, its value and what is allowed, or the OS error of an output path that
+cannot be written) and exits 2; a problem with no
 equilibrium or a diverging simulation prints one line and exits 3. No tracebacks.
 """
 
@@ -257,6 +258,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_FAILED
     except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as error:  # an output path that cannot be written: bad input too
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

@@ -35,6 +35,10 @@ class ScalarDEA:
         self._mu_a, self._j_a = material.shear_modulus_a_pa, material.locking_a
         self._mu_b, self._j_b = material.shear_modulus_b_pa, material.locking_b
         self._rate_scale = material.shear_modulus_b_pa / (6.0 * material.viscosity_pa_s)
+        # The per-step constants in one tuple: one attribute read instead of eight per sector.
+        self._constants = (
+            self._lp, self._j_a, self._j_b, self._mu_a, self._mu_b, self._lz, self._eps, self._rate_scale
+        )  # fmt: skip
 
     def _network_b(self, lam_y: float, xi_x: float, xi_y: float):
         """Squared elastic stretches of network B's spring, its I1 and Gent factor G_B."""
@@ -54,15 +58,15 @@ class ScalarDEA:
         """Tension per width (N/m, zero when wrinkled) and ``(dxi_x, dxi_y)`` (1/s) of one
         sector, network B evaluated once for both (inlined: this runs twice per physics step).
         The dashpot follows the nominal stretches whether or not the sector is wrinkled."""
-        lp = self._lp
+        lp, j_a, j_b, mu_a, mu_b, lz, eps, rate_scale = self._constants
         lam_ex, lam_ey = lp / xi_x, lam_y / xi_y
         lam_ez = 1.0 / (lam_ex * lam_ey)
         ex2, ey2, ez2 = lam_ex * lam_ex, lam_ey * lam_ey, lam_ez * lam_ez
         i_b = ex2 + ey2 + ez2
-        g_b = 1.0 - (i_b - 3.0) / self._j_b
+        g_b = 1.0 - (i_b - 3.0) / j_b
         if g_b <= 0.0:
             self._network_b(lam_y, xi_x, xi_y)  # raises, with the message
-        scale = self._rate_scale / g_b
+        scale = rate_scale / g_b
         rate_x = xi_x * scale * (2.0 * ex2 - ey2 - ez2)
         rate_y = xi_y * scale * (2.0 * ey2 - ex2 - ez2)
         lam_z = 1.0 / (lp * lam_y)
@@ -71,19 +75,17 @@ class ScalarDEA:
         short_a = lam_y2 * lp <= 1.0
         short_b = ey2 * lam_ex <= 1.0
         # Same wrinkling rule as dea._tension_n_per_m: certainly compressive states carry none.
-        if (short_a and (short_b or i_a - 3.0 >= self._j_a)) or (short_b and i_b - 3.0 >= self._j_b):
+        if (short_a and (short_b or i_a - 3.0 >= j_a)) or (short_b and i_b - 3.0 >= j_b):
             return 0.0, rate_x, rate_y
-        g_a = 1.0 - (i_a - 3.0) / self._j_a
+        g_a = 1.0 - (i_a - 3.0) / j_a
         if g_a <= 0.0:
             raise ValueError(
                 f"network A stretched to I1 - 3 = {i_a - 3.0:.6g}, at or beyond its locking "
-                f"limit J = {self._j_a:g}; the Gent model admits I1 - 3 < J only"
+                f"limit J = {j_a:g}; the Gent model admits I1 - 3 < J only"
             )
-        thickness = self._lz * lam_z  # L_z / (lam_x lam_y)
+        thickness = lz * lam_z  # L_z / (lam_x lam_y)
         field = voltage / thickness
-        sigma_y = (
-            self._mu_a / g_a * (lam_y2 - lam_z2) + self._mu_b / g_b * (ey2 - ez2) - self._eps * field * field
-        )
+        sigma_y = mu_a / g_a * (lam_y2 - lam_z2) + mu_b / g_b * (ey2 - ez2) - eps * field * field
         tension = thickness * sigma_y
         return (tension if tension > 0.0 else 0.0), rate_x, rate_y
 

@@ -173,7 +173,7 @@ class Simulator:
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
         self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
-        self._membrane_force = 0.0
+        self._shuttle_force = 0.0
         self._voltages = None
         self._handle = mjcb.register(self.model, bias=self._bias, dyn=self._dyn)
         self.reset()
@@ -200,36 +200,36 @@ class Simulator:
 
     def _dyn(self, m, d, i) -> float:
         # MuJoCo computes every act_dot before any actuator force (mj_fwdActuation), so this
-        # callback evaluates the membrane once for both and leaves the force for _bias.
-        # This simulator's own data through views made once (each d.qpos access builds a new
-        # array object); as Python floats, since numpy scalar arithmetic would double the
-        # kernel's cost. Any other MjData of this model goes the general way.
+        # callback evaluates the whole shuttle force once, with the rates, and leaves it for
+        # _bias. This simulator's own data through views made once (each d.qpos access
+        # builds a new array object); as Python floats, since numpy scalar arithmetic would
+        # double the kernel's cost. Any other MjData of this model goes the general way.
         qpos, ctrl, act, act_dot = self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot)
+        u = qpos[self._q].item()
         a = self._act
         out = self._kernel.force_and_rates(
-            qpos[self._q].item(),
+            u,
             ctrl[self._sector_i_id].item() * ACTUATOR_REFERENCE_V,
             ctrl[self._shuttle_id].item() * ACTUATOR_REFERENCE_V,
             act[a : a + 4].tolist(),
         )
         act_dot[a : a + 4] = out[1:]
-        self._membrane_force = out[0] if self._membrane else 0.0
+        force = out[0] if self._membrane else 0.0
+        if self._links:
+            mech = self._d_bonded + self._direction * u
+            if not self._d_low <= mech <= self._d_high:
+                raise SimulationError(
+                    f"t={d.time:.6g} s: shuttle at u={u:.6g} m (mechanism d={mech:.6g} m) left the "
+                    f"links' lookup range [{self._d_low:.6g}, {self._d_high:.6g}] m "
+                    f"(timestep {m.opt.timestep:g} s)"
+                )
+            held = min(max(mech, self._d_stop_low), self._d_stop_high)
+            force -= self._direction * self._lookup.force_unchecked(held)
+        self._shuttle_force = force
         return 0.0
 
     def _bias(self, m, d, i) -> float:
-        force = self._membrane_force
-        if not self._links:
-            return force
-        u = (self._views[0] if d is self.data else d.qpos)[self._q].item()
-        mech = self._d_bonded + self._direction * u
-        if not self._d_low <= mech <= self._d_high:
-            raise SimulationError(
-                f"t={d.time:.6g} s: shuttle at u={u:.6g} m (mechanism d={mech:.6g} m) left the "
-                f"links' lookup range [{self._d_low:.6g}, {self._d_high:.6g}] m "
-                f"(timestep {m.opt.timestep:g} s)"
-            )
-        held = min(max(mech, self._d_stop_low), self._d_stop_high)
-        return force - self._direction * self._lookup.force_unchecked(held)
+        return self._shuttle_force
 
     # --- state ------------------------------------------------------------------------------
 

@@ -116,6 +116,7 @@ CLI_CASES = [
         "s.csv",
     ],
     ["validate", "--ids", "speed_everything"],
+    ["forces", "-o", "forces_is_a_file/out"],
     ["no-such-command"],
 ]
 
@@ -123,6 +124,7 @@ CLI_CASES = [
 @pytest.mark.parametrize("argv", CLI_CASES, ids=[" ".join(a[:2]) + f" #{i}" for i, a in enumerate(CLI_CASES)])
 def test_cli_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing may be written by a refused command, but just in case
+    (tmp_path / "forces_is_a_file").write_text("")  # an output folder that is a file
     try:
         code = main(argv)
     except SystemExit as exit_:  # argparse's own usage errors
@@ -130,4 +132,4 @@ def test_cli_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatc
     assert code == 2
     err = capsys.readouterr().err.strip()
     assert err and "\n" not in err and "Traceback" not in err
-    assert not any(Path(tmp_path).iterdir())
+    assert [p.name for p in Path(tmp_path).iterdir()] == ["forces_is_a_file"]
