@@ -56,6 +56,7 @@ class BiDEA:
         axial_stretch: Links with axial stiffness (continuous force at a1; default) or
             inextensible.
         lookup_points: Nodes of the links' force table (:class:`MechanismLookup`).
+        lookup_interpolation: How the table joins its nodes, ``"cubic"`` or ``"linear"``.
     """
 
     mechanism: MechanismParams
@@ -64,6 +65,7 @@ class BiDEA:
     bonded_state: str = "a5"
     axial_stretch: bool = True
     lookup_points: int = 100
+    lookup_interpolation: str = "cubic"
 
     def __post_init__(self):
         if isinstance(self.lookup_points, bool) or int(self.lookup_points) != self.lookup_points:
@@ -78,7 +80,10 @@ class BiDEA:
     def lookup(self) -> MechanismLookup:
         """The mechanism's force table (built once per parameter set)."""
         return MechanismLookup.build(
-            self.mechanism, points=self.lookup_points, axial_stretch=self.axial_stretch
+            self.mechanism,
+            points=self.lookup_points,
+            axial_stretch=self.axial_stretch,
+            interpolation=self.lookup_interpolation,
         )
 
     @functools.cached_property

@@ -567,6 +567,10 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
     }
 
 
+INTERPOLATIONS = ("cubic", "linear")
+"""How :class:`MechanismLookup` joins its nodes."""
+
+
 class MechanismLookup:
     """Piecewise-cubic table of ``F_M(d)`` built from the elliptic solution.
 
@@ -603,7 +607,12 @@ class MechanismLookup:
 
     @classmethod
     def build(
-        cls, params: MechanismParams, *, points: int = 100, axial_stretch: bool = False
+        cls,
+        params: MechanismParams,
+        *,
+        points: int = 100,
+        axial_stretch: bool = False,
+        interpolation: str = "cubic",
     ) -> MechanismLookup:
         """Build the table for ``params``, or fetch it from the cache.
 
@@ -611,8 +620,13 @@ class MechanismLookup:
             params: Mechanism parameters (frozen, hashable: the result is cached on them).
             points: Number of nodes over the whole range, shared among the pieces.
             axial_stretch: Include axial stiffness.
+            interpolation: ``"cubic"`` (a cubic spline per smooth piece) or ``"linear"``.
         """
-        return _build_lookup(params, round(require_positive("points", points)), bool(axial_stretch))
+        if interpolation not in INTERPOLATIONS:
+            raise ValueError(f"interpolation={interpolation!r} is unknown; allowed: {list(INTERPOLATIONS)}")
+        return _build_lookup(
+            params, round(require_positive("points", points)), bool(axial_stretch), interpolation
+        )
 
     def _inside(self, d):
         lo, hi = self.displacement_range
@@ -650,7 +664,9 @@ class MechanismLookup:
 
 
 @functools.lru_cache(maxsize=16)
-def _build_lookup(params: MechanismParams, points: int, axial_stretch: bool) -> MechanismLookup:
+def _build_lookup(
+    params: MechanismParams, points: int, axial_stretch: bool, interpolation: str = "cubic"
+) -> MechanismLookup:
     start = time.perf_counter()
     lo, hi = _table_range(params, axial_stretch)
     changes = branch_changes(params, axial_stretch=axial_stretch)
@@ -674,7 +690,12 @@ def _build_lookup(params: MechanismParams, points: int, axial_stretch: bool) -> 
     force.update(exact)  # d = 0: the limit F(0+) (inextensible) or the as-cut F = 0 (stretch)
     breaks, coefs, error = [], [], 0.0
     for x, xm in zip(nodes, mids, strict=True):
-        spline = CubicSpline(x, [force[v] for v in x])
+        values = [force[v] for v in x]
+        if interpolation == "cubic":
+            spline = CubicSpline(x, values)
+        else:  # linear: the same nodes joined by straight lines
+            y = np.asarray(values)
+            spline = PPoly(np.vstack([np.diff(y) / np.diff(x), y[:-1]]), x)
         error = max(error, float(np.max(np.abs(spline(xm) - [force[v] for v in xm]))))
         breaks.append(spline.x[:-1])
         coefs.append(spline.c)

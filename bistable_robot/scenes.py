@@ -40,6 +40,7 @@ SIMULATOR_OVERRIDES = (
     "impratio",
     "noslip_iterations",
     "lookup_points",
+    "lookup_interpolation",
     "fidelity",
 )
 

@@ -106,6 +106,7 @@ class Simulator:
         cone, impratio, noslip_iterations: MuJoCo's contact settings (``"pyramidal"`` or
             ``"elliptic"``; >= 1; integer >= 0); default the scene's (elliptic, 10, 3).
         lookup_points: Nodes of the links' force table (default 100).
+        lookup_interpolation: ``"cubic"`` (default) or ``"linear"`` between the table's nodes.
         fidelity: ``"full"`` or ``"axis"`` (:data:`bistable_robot.scenes.FIDELITIES`).
 
     Use as a context manager, or call :meth:`close`, to release the callbacks.
@@ -126,11 +127,14 @@ class Simulator:
         impratio: float | None = None,
         noslip_iterations: int | None = None,
         lookup_points: int = 100,
+        lookup_interpolation: str = "cubic",
         fidelity: str = "full",
     ):
         self.scenario = scenario
         path = scene_path(scenario)
-        self.actuator = calibrated_bidea(bias_m, lookup_points=lookup_points)
+        self.actuator = calibrated_bidea(
+            bias_m, lookup_points=lookup_points, lookup_interpolation=lookup_interpolation
+        )
         lags = {"engage_time_s": pad_engage_time_s, "release_time_s": pad_release_time_s}
         self.pad = dataclasses.replace(calibrated_pad(), **{k: v for k, v in lags.items() if v is not None})
         # The I-DEA (no links) is the same membrane with the shuttle centred (calibration.py).

@@ -74,6 +74,7 @@ SETTING_KEYS = (
     "impratio",
     "noslip_iterations",
     "lookup_points",
+    "lookup_interpolation",
     "fidelity",
 )
 """The fields of a setting (besides its study), in label and CSV column order."""
@@ -94,6 +95,8 @@ def settings_grid() -> list[dict]:
                     )
     for points in (25, 50, 200):
         grid.append({"study": "lookup", "lookup_points": points})
+    for points in (100, 400):
+        grid.append({"study": "lookup", "lookup_points": points, "lookup_interpolation": "linear"})
     for dt in (2.5e-4, 5e-4, 1e-3):
         grid.append({"study": "fidelity", "fidelity": "axis", "timestep": dt})
     return grid

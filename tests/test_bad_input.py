@@ -47,6 +47,8 @@ API_CASES = [
     ("simulator negative engage time", lambda: Simulator(HP, pad_engage_time_s=-1.0),
      ["engage_time_s"]),
     ("simulator lookup too coarse", lambda: Simulator(HP, lookup_points=3), ["lookup_points"]),
+    ("simulator unknown lookup interpolation", lambda: Simulator(HP, lookup_interpolation="quintic"),
+     ["interpolation", "allowed"]),
     ("simulator unknown cone", lambda: Simulator(HP, cone="round"), ["cone", "allowed"]),
     ("simulator impratio below 1", lambda: Simulator(HP, impratio=0.5), ["impratio"]),
     ("simulator negative noslip", lambda: Simulator(HP, noslip_iterations=-1),

@@ -356,3 +356,19 @@ def test_lookup_end_points_and_range(lookup):
             lookup.force(bad)
         with pytest.raises(ValueError, match="displacement"):
             lookup.stiffness(np.array([0.5 * (lo + hi), bad]))
+
+
+def test_linear_lookup_joins_the_same_nodes_with_a_larger_stated_error():
+    cubic = mech.MechanismLookup.build(NOMINAL, axial_stretch=True)
+    linear = mech.MechanismLookup.build(NOMINAL, axial_stretch=True, interpolation="linear")
+    assert linear.displacement_range == cubic.displacement_range
+    assert linear._breaks == cubic._breaks  # the same nodes
+    nodes = np.array(cubic._breaks[1:-1])
+    np.testing.assert_allclose(linear.force(nodes), cubic.force(nodes), rtol=1e-9, atol=1e-12)
+    assert linear.max_interpolation_error_n > 10 * cubic.max_interpolation_error_n
+    lo, hi = linear.displacement_range
+    d = np.linspace(lo, hi, 37)
+    direct = mech.stable_path(d[d != 0.0], NOMINAL, axial_stretch=True).force_n
+    assert np.all(np.abs(linear.force(d[d != 0.0]) - direct) <= 2.0 * linear.max_interpolation_error_n + 1e-9)
+    with pytest.raises(ValueError, match="interpolation"):
+        mech.MechanismLookup.build(NOMINAL, interpolation="quintic")
