@@ -89,11 +89,6 @@ class ScalarDEA:
         tension = thickness * sigma_y
         return (tension if tension > 0.0 else 0.0), rate_x, rate_y
 
-    def _stretches(self, u: float) -> tuple[float, float]:
-        """y-stretches of Sectors I and II at shuttle displacement ``u`` (m)."""
-        lp = self._lp
-        return lp * (self._l_i0 - u) / self._l_i0, lp * (self._l_ii0 + u) / self._l_ii0
-
     def force_and_rates(self, u: float, voltage_i: float, voltage_ii: float, xi) -> tuple[float, ...]:
         """Membrane force on the shuttle along +u (N) and the four rates of ``xi`` (1/s).
 
@@ -106,7 +101,9 @@ class ScalarDEA:
             ``(force, dxi_x_I, dxi_y_I, dxi_x_II, dxi_y_II)``; the rates do not depend on
             the voltages.
         """
-        lam_i, lam_ii = self._stretches(u)
+        lp, l_i0, l_ii0 = self._lp, self._l_i0, self._l_ii0
+        # y-stretches of Sectors I and II at u
+        lam_i, lam_ii = lp * (l_i0 - u) / l_i0, lp * (l_ii0 + u) / l_ii0
         n_i, rx_i, ry_i = self._sector(lam_i, xi[0], xi[1], voltage_i)
         n_ii, rx_ii, ry_ii = self._sector(lam_ii, xi[2], xi[3], voltage_ii)
         return self._width * (n_i - n_ii), rx_i, ry_i, rx_ii, ry_ii

@@ -651,7 +651,15 @@ class MechanismLookup:
     def force_unchecked(self, d: float) -> float:
         """``F_M`` at a float ``d`` (m), N, with no range check: for the simulator's per-step
         callback, which clamps ``d`` inside :attr:`displacement_range` itself."""
-        return self._horner(self._coef, d)
+        coef = self._coef
+        if len(coef[0]) != 4:
+            return self._horner(coef, d)
+        # The cubic table unrolled (this runs once per physics step).
+        breaks = self._breaks
+        i = min(max(bisect.bisect_right(breaks, d) - 1, 0), len(coef) - 1)
+        t = d - breaks[i]
+        c3, c2, c1, c0 = coef[i]
+        return ((c3 * t + c2) * t + c1) * t + c0
 
     def _horner(self, coef, d: float) -> float:
         # Pure Python on floats: the simulator calls this every step, numpy overhead dominates.

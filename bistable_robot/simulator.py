@@ -1,16 +1,19 @@
 """The MuJoCo glue: one crawling robot in one scene, its actuator callbacks, and a gait run.
 
-This is the only module that owns an ``MjModel``/``MjData``. The actuators of
-``models/robot.xml`` are driven by two Python callbacks, dispatched per model through
+This is the only module that owns an ``MjModel``/``MjData``. The shuttle actuator of
+``models/robot.xml`` is driven by one Python callback, dispatched per model through
 :mod:`bistable_robot.mjcb` so that simulators with different parameters coexist:
 
-- bias (shuttle): the whole shuttle force ``F_D(u, V_I, V_II, xi) - F_res(u)``, the membrane
-  force of the calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the
-  links' force from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`);
 - dyn (shuttle): the four internal stretches ``xi`` of network B, held in the shuttle
-  actuator's activations, whose rates the callback writes into ``act_dot``;
-- dyn (pads): each pad's adhesion level, an activation that follows its target
-  ``(V / V_ref)**n`` with the engage or release time constant of :mod:`bistable_robot.pad`.
+  actuator's activations, whose rates the callback writes into ``act_dot``; and, in the same
+  pass, the whole shuttle force ``F_D(u, V_I, V_II, xi) - F_res(u)``, the membrane force of
+  the calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the links'
+  force from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`),
+  written as the constant of the actuator's affine bias, which MuJoCo applies in the same
+  step (it computes every ``act_dot`` before any actuator force).
+
+The pads' adhesion levels are activations too, built-in exact first-order filters following
+``(V / V_ref)**n`` with the engage or release time constant of :mod:`bistable_robot.pad`.
 
 So the whole robot state (joints, membrane, pad charge) lives in MjData: reset, saved and
 restored with it. The shuttle joint coordinate ``q`` is the actuator coordinate ``u`` of
@@ -177,9 +180,10 @@ class Simulator:
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
         self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
-        self._shuttle_force = 0.0
         self._voltages = None
-        self._handle = mjcb.register(self.model, bias=self._bias, dyn=self._dyn)
+        # A view of biasprm[0] of the shuttle: written by _dyn every step (see there).
+        self._bias_offset = self.model.actuator_biasprm[self._shuttle_id, :1]
+        self._handle = mjcb.register(self.model, dyn=self._dyn)
         self.reset()
 
     def _set_contact_options(self, cone, impratio, noslip_iterations) -> None:
@@ -204,21 +208,23 @@ class Simulator:
 
     def _dyn(self, m, d, i) -> float:
         # MuJoCo computes every act_dot before any actuator force (mj_fwdActuation), so this
-        # callback evaluates the whole shuttle force once, with the rates, and leaves it for
-        # _bias. This simulator's own data through views made once (each d.qpos access
-        # builds a new array object); as Python floats, since numpy scalar arithmetic would
-        # double the kernel's cost. Any other MjData of this model goes the general way.
+        # callback evaluates the whole shuttle force, with the rates, and writes it as the
+        # constant of the shuttle's affine bias, which MuJoCo then applies: one Python call
+        # per step instead of two (a C-to-Python call costs about 1.3 us). This simulator's
+        # own data goes through views made once (each d.qpos access builds a new array
+        # object), as Python floats (numpy scalar arithmetic would double the kernel's
+        # cost); any other MjData of this model goes the general way.
         qpos, ctrl, act, act_dot = self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot)
         u = qpos[self._q].item()
         a = self._act
-        out = self._kernel.force_and_rates(
+        force, act_dot[a], act_dot[a + 1], act_dot[a + 2], act_dot[a + 3] = self._kernel.force_and_rates(
             u,
             ctrl[self._sector_i_id].item() * ACTUATOR_REFERENCE_V,
             ctrl[self._shuttle_id].item() * ACTUATOR_REFERENCE_V,
             act[a : a + 4].tolist(),
         )
-        act_dot[a : a + 4] = out[1:]
-        force = out[0] if self._membrane else 0.0
+        if not self._membrane:
+            force = 0.0
         if self._links:
             mech = self._d_bonded + self._direction * u
             if not self._d_low <= mech <= self._d_high:
@@ -229,11 +235,8 @@ class Simulator:
                 )
             held = min(max(mech, self._d_stop_low), self._d_stop_high)
             force -= self._direction * self._lookup.force_unchecked(held)
-        self._shuttle_force = force
+        self._bias_offset[0] = force  # the affine bias's constant: the shuttle force this step
         return 0.0
-
-    def _bias(self, m, d, i) -> float:
-        return self._shuttle_force
 
     # --- state ------------------------------------------------------------------------------
 

@@ -6,10 +6,11 @@ Usage: .venv/bin/python scripts/bench_step_rate.py [--scenario horizontal-paper]
 
 Both runs happen in this one process, interleaved and repeated, and the ratio is taken from
 the best repeat of each (the least disturbed by the rest of the machine). The full model is
-:class:`bistable_robot.simulator.Simulator` stepped through ``Simulator.step`` (controls,
-pad lag, finiteness check, callbacks); the baseline is the same scene with ``robot.xml``
-swapped for ``robot_builtin.xml`` (a built-in servo on the shuttle), stepped by a bare
-``mj_step`` loop under the same controls. The sweep is both of the paper's lines (h = 4 and
+the :class:`bistable_robot.simulator.Simulator`'s MJCF with its callbacks, the baseline the
+same scene with ``robot.xml`` swapped for ``robot_builtin.xml`` (a built-in servo on the
+shuttle, lag-free pads); both are stepped by the same bare ``mj_step`` loop under constant
+controls. The full model is also timed through ``Simulator.step`` (controls and divergence
+checks every step), what a gait run pays. The sweep is both of the paper's lines (h = 4 and
 4.5 mm) at 0.1, 0.2, 0.5, 1 and 2 Hz on horizontal paper, one process per core, into a
 temporary CSV. Prints one JSON object.
 """
@@ -38,6 +39,18 @@ def builtin_model(scenario: str) -> mujoco.MjModel:
 
 
 def rate_full(sim: Simulator, steps: int) -> float:
+    """The full model in the same bare ``mj_step`` loop as the baseline (controls set once)."""
+    sim.reset()
+    sim.apply(PUSH)
+    model, data = sim.model, sim.data
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    return steps / (time.perf_counter() - start)
+
+
+def rate_simulator_step(sim: Simulator, steps: int) -> float:
+    """The full model through ``Simulator.step`` (controls, divergence checks): what a gait run pays."""
     sim.reset()
     start = time.perf_counter()
     for _ in range(steps):
@@ -66,11 +79,12 @@ def main() -> None:
     parser.add_argument("--no-sweep", action="store_true", help="skip the Fig. 11 sweep timing")
     args = parser.parse_args()
     baseline = builtin_model(args.scenario)
-    full, builtin = [], []
+    full, builtin, wrapped = [], [], []
     with Simulator(args.scenario) as sim:
         for _ in range(args.repeats):
             builtin.append(rate_builtin(baseline, args.steps))
             full.append(rate_full(sim, args.steps))
+            wrapped.append(rate_simulator_step(sim, args.steps))
     sweep = {}
     if not args.no_sweep:
         from bistable_robot.sweep import run_sweep
@@ -95,6 +109,8 @@ def main() -> None:
                 "builtin_steps_per_s": max(builtin),
                 "full_steps_per_s": max(full),
                 "ratio_full_over_builtin": max(full) / max(builtin),
+                "simulator_step_per_s": max(wrapped),
+                "ratio_simulator_step_over_builtin": max(wrapped) / max(builtin),
                 "realtime_factor_full": max(full) * baseline.opt.timestep,
             },
             indent=2,
