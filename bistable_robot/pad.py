@@ -156,18 +156,12 @@ def adhesion_time_constant(level, target, pad: PadParams = PadParams()):
     return np.where(np.asarray(target) > np.asarray(level), pad.engage_time_s, pad.release_time_s)
 
 
-def adhesion_level_rate(level, voltage_v, pad: PadParams = PadParams(), timestep_s: float | None = None):
-    """Rate of the adhesion level (1/s) at ``level`` under ``voltage_v`` (V).
+def adhesion_level_rate(level, voltage_v, pad: PadParams = PadParams()):
+    """Rate of the adhesion level (1/s) at ``level`` under ``voltage_v`` (V): ``(a_inf - a) / tau``.
 
-    With ``timestep_s`` given, returns the rate that makes one explicit Euler step of that
-    length land exactly on the first-order solution, ``(a_inf - a) (1 - exp(-dt/tau)) / dt``:
-    explicit Euler on the plain rate ``(a_inf - a) / tau`` overshoots and diverges when the
-    step is comparable with tau (FIELD_NOTES 3.5), and MuJoCo integrates activations that way.
+    The simulator integrates this law exactly, as MuJoCo's ``filterexact`` activation with the
+    time constant of :func:`adhesion_time_constant` (``bistable_robot.simulator``).
     """
     target = steady_adhesion_level(voltage_v, pad)
     tau = adhesion_time_constant(level, target, pad)
-    gap = target - np.asarray(level, dtype=float)
-    if timestep_s is None:
-        return gap / tau
-    dt = require_positive("timestep_s", timestep_s)
-    return gap * -np.expm1(-dt / tau) / dt
+    return (target - np.asarray(level, dtype=float)) / tau

@@ -1,7 +1,5 @@
 """Electroadhesive pad law: analytic checks of the V^n scaling, capacity and the lag."""
 
-import math
-
 import numpy as np
 import pytest
 
@@ -32,18 +30,6 @@ def test_capacity_is_friction_times_total_normal_load():
 def test_pad_mass_from_polyimide_volume():
     # 25 mm disc, 0.028 mm thick, 1420 kg/m^3: pi/4 * 0.025^2 * 28e-6 * 1420 = 19.5 mg.
     assert PadParams().mass_kg == pytest.approx(19.52e-6, rel=1e-3)
-
-
-@pytest.mark.parametrize("dt", [1e-4, 0.063, 1.0])
-def test_exact_rate_reproduces_first_order_lag_for_any_step(dt):
-    """Explicit Euler with the exact-exponential rate lands on a(t) = 1 - exp(-t/tau)."""
-    pad = PadParams()
-    level, t = 0.0, 0.0
-    for _ in range(5):
-        level = level + dt * float(adhesion_level_rate(level, 2500.0, pad, timestep_s=dt))
-        t += dt
-        assert level == pytest.approx(1.0 - math.exp(-t / pad.engage_time_s), abs=1e-12)
-        assert level <= 1.0
 
 
 def test_release_is_slower_than_engage():
