@@ -14,6 +14,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None] | str, *, suffix: str = ".tmp"):
     """Write ``path`` atomically.
 
@@ -34,6 +40,8 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None] | st
         else:
             os.close(fd)
             write(tmp)
+        # mkstemp makes the file private (0600); give it the mode a plain open() would.
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
