@@ -29,7 +29,7 @@
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" mass="0" density="0"/>
         <default class="frame_visual">
-          <geom rgba="0.85 0.85 0.8 0.35"/>
+          <geom rgba="0.25 0.4 0.35 0.55"/>
         </default>
         <default class="shuttle_visual">
           <geom rgba="0.2 0.3 0.8 1"/>

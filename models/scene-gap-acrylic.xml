@@ -19,7 +19,7 @@
   <visual>
     <global azimuth="-90" elevation="-25"/>
     <map znear="0.001" zfar="5"/>
-    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <headlight diffuse="0.45 0.45 0.45" ambient="0.25 0.25 0.25" specular="0 0 0"/>
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.75 0.85 0.9" rgb2="0.7 0.8 0.85"
@@ -37,7 +37,7 @@
          and their 0.5 mm contact gap keeps the ceiling out of their adhesion. -->
     <geom name="ceiling" type="box" size="0.005 0.05 0.002" pos="0.042 0 0.006"
           contype="0" conaffinity="2" rgba="0.7 0.85 0.95 0.4" friction="0.4 0.005 0.0001"/>
-    <camera name="gap_side" pos="0.042 -0.2 0.003" xyaxes="1 0 0 0 0 1" fovy="20"/>
+    <camera name="gap_side" pos="0.042 -0.3 0.004" xyaxes="1 0 0 0 0 1" fovy="30"/>
   </worldbody>
   <contact>
     <!-- pad/substrate friction: acrylic 0.40, literature prior (bistable_robot/pad.py SUBSTRATES) -->

@@ -15,7 +15,7 @@
   <visual>
     <global azimuth="-90" elevation="-25"/>
     <map znear="0.001" zfar="5"/>
-    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <headlight diffuse="0.45 0.45 0.45" ambient="0.25 0.25 0.25" specular="0 0 0"/>
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.75 0.85 0.9" rgb2="0.7 0.8 0.85"

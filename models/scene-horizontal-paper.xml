@@ -15,7 +15,7 @@
   <visual>
     <global azimuth="-90" elevation="-25"/>
     <map znear="0.001" zfar="5"/>
-    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <headlight diffuse="0.45 0.45 0.45" ambient="0.25 0.25 0.25" specular="0 0 0"/>
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.93 0.92 0.88" rgb2="0.88 0.87 0.83"
