@@ -258,6 +258,16 @@ class Simulator:
         return float(self.data.qpos[self._q])
 
     @property
+    def frame_vx_m_s(self) -> float:
+        """Frame velocity along the crawl axis (m/s)."""
+        return float(self.data.qvel[self._frame_vx])
+
+    @property
+    def shuttle_du_m_s(self) -> float:
+        """Shuttle velocity relative to the frame (m/s)."""
+        return float(self.data.qvel[self._dq])
+
+    @property
     def pad_levels(self) -> tuple[float, float, float]:
         """Adhesion levels ``F_EA / F_EA(2.5 kV)`` of the front, middle and rear pads (-)."""
         return tuple(float(self.data.act[self._pad_act[i]]) for i in self._pad_ids)
@@ -318,16 +328,6 @@ class Simulator:
         qpos = self._views[0]
         if not (math.isfinite(qpos[self._frame_x]) and math.isfinite(qpos[self._q])):
             raise SimulationError(f"t={data.time:.6g} s: state not finite ({self.settings_text()})")
-
-    @property
-    def frame_vx_m_s(self) -> float:
-        """Frame velocity along the crawl axis (m/s)."""
-        return float(self.data.qvel[self._frame_vx])
-
-    @property
-    def shuttle_du_m_s(self) -> float:
-        """Shuttle velocity relative to the frame (m/s)."""
-        return float(self.data.qvel[self._dq])
 
     def settings_text(self) -> str:
         """``timestep ... s, integrator ...``, for error messages."""

@@ -69,51 +69,53 @@ def fig_4b(r: dict, out: Path) -> None:
     _write(out / "fig4b_mechanism_force.csv", ["actuator", "displacement_m", "force_n"], rows)
 
 
-def fig_6a(r: dict, out: Path) -> None:
+def _dea_figure(
+    r: dict,
+    kind: str,
+    grid,
+    x_scale: float,
+    y_scale: float,
+    out: Path,
+    stem: str,
+    columns: list[str],
+    paper=None,
+    **axes,
+) -> None:
+    """One curve per actuator of Fig. 6 over ``grid`` from the runs ``(kind, actuator, x)``;
+    ``paper``: ``(xs, ys, label)`` of the paper's marked values, in plot units."""
     fig, ax = plt.subplots(figsize=(5, 3.6))
     rows = []
-    volts = np.array(validation.STEP_VOLTAGES_V)
+    grid = np.array(grid)
     for name in validation.DEAS:
-        stroke = np.array([r["stroke", name, v] for v in volts])
-        ax.plot(volts / 1e3, stroke * 1e3, "o-", label=LABELS[name])
-        rows += [[name, v, f"{s:.6e}"] for v, s in zip(volts, stroke, strict=True)]
-    ax.plot([4, 4, 4], [2.89, 4.35, 6.71], "kx", label="paper, 4 kV")
-    ax.set(xlabel="Sector II step voltage (kV)", ylabel="displacement after 5 s (mm)",
-           title="Fig. 6a: step displacement (bench)")  # fmt: skip
+        values = np.array([r[kind, name, x] for x in grid])
+        ax.plot(grid * x_scale, values * y_scale, "o-", label=LABELS[name])
+        rows += [[name, f"{x:.6e}", f"{y:.6e}"] for x, y in zip(grid, values, strict=True)]
+    if paper is not None:
+        ax.plot(paper[0], paper[1], "kx", label=paper[2])
+    ax.set(**axes)
     ax.legend()
-    _save(fig, out / "fig6a_step_displacement.png")
-    _write(out / "fig6a_step_displacement.csv", ["actuator", "voltage_v", "displacement_m"], rows)
+    _save(fig, out / f"{stem}.png")
+    _write(out / f"{stem}.csv", ["actuator", *columns], rows)
+
+
+def fig_6a(r: dict, out: Path) -> None:
+    _dea_figure(r, "stroke", validation.STEP_VOLTAGES_V, 1e-3, 1e3, out, "fig6a_step_displacement",
+                ["voltage_v", "displacement_m"], ([4, 4, 4], [2.89, 4.35, 6.71], "paper, 4 kV"),
+                xlabel="Sector II step voltage (kV)", ylabel="displacement after 5 s (mm)",
+                title="Fig. 6a: step displacement (bench)")  # fmt: skip
 
 
 def fig_6b(r: dict, out: Path) -> None:
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    rows = []
-    freqs = np.array(validation.WAVE_FREQUENCIES_HZ)
-    for name in validation.DEAS:
-        amp = np.array([r["wave", name, f] for f in freqs])
-        ax.plot(freqs, amp * 1e3, "o-", label=LABELS[name])
-        rows += [[name, f, f"{a:.6e}"] for f, a in zip(freqs, amp, strict=True)]
-    ax.set(xscale="log", xlabel="square-wave frequency (Hz)", ylabel="displacement amplitude (mm)",
-           title="Fig. 6b: 4 kV square wave (bench)")  # fmt: skip
-    ax.legend()
-    _save(fig, out / "fig6b_amplitude_frequency.png")
-    _write(out / "fig6b_amplitude_frequency.csv", ["actuator", "frequency_hz", "amplitude_m"], rows)
+    _dea_figure(r, "wave", validation.WAVE_FREQUENCIES_HZ, 1.0, 1e3, out, "fig6b_amplitude_frequency",
+                ["frequency_hz", "amplitude_m"], xscale="log", xlabel="square-wave frequency (Hz)",
+                ylabel="displacement amplitude (mm)", title="Fig. 6b: 4 kV square wave (bench)")  # fmt: skip
 
 
 def fig_6c(r: dict, out: Path) -> None:
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    rows = []
-    u = np.array(validation.HELD_DISPLACEMENTS_M)
-    for name in validation.DEAS:
-        force = np.array([r["held", name, x] for x in u])
-        ax.plot(u * 1e3, force * 1e3, "o-", label=LABELS[name])
-        rows += [[name, f"{x:.6e}", f"{y:.6e}"] for x, y in zip(u, force, strict=True)]
-    ax.plot([0.0, 1.0, 1.0], [180, 400, 630], "kx", label="paper: 180 / 400 / 630 mN")
-    ax.set(xlabel="held displacement (mm)", ylabel="output force at 4 kV (mN)",
-           title="Fig. 6c: force against displacement (bench)")  # fmt: skip
-    ax.legend()
-    _save(fig, out / "fig6c_force_displacement.png")
-    _write(out / "fig6c_force_displacement.csv", ["actuator", "displacement_m", "force_n"], rows)
+    _dea_figure(r, "held", validation.HELD_DISPLACEMENTS_M, 1e3, 1e3, out, "fig6c_force_displacement",
+                ["displacement_m", "force_n"], ([0.0, 1.0, 1.0], [180, 400, 630], "paper: 180/400/630 mN"),
+                xlabel="held displacement (mm)", ylabel="output force at 4 kV (mN)",
+                title="Fig. 6c: force against displacement (bench)")  # fmt: skip
 
 
 def fig_8(out: Path) -> None:
