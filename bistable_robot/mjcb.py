@@ -2,7 +2,8 @@
 
 ``mujoco.set_mjcb_act_gain``, ``set_mjcb_act_bias``, ``set_mjcb_act_dyn`` and
 ``set_mjcb_control`` each hold ONE callable for the whole process (FIELD_NOTES 3.1). This module
-installs one trampoline per slot; each trampoline looks the model up in a dict and calls the
+installs one trampoline in each slot some registered model uses (no other: an installed slot
+costs a Python call per step, and makes ``mujoco.batch`` refuse the model); each trampoline looks the model up in a dict and calls the
 functions registered for that model, so several simulators with different parameters can live
 and step in one process::
 
@@ -36,8 +37,10 @@ Measured on mujoco 4.0.1 (tests/test_mjcb.py checks each):
   the underlying ``mjModel``), which is unique among live models. A registration holds a
   strong reference to its model, so the address cannot be reused while registered. A copy
   (``copy.deepcopy``) or a reloaded model has a new address and needs its own registration.
-* **Unknown models** (no registration, or no function for that slot) get gain 0.0, bias 0.0,
-  act_dot untouched (dyn returns 0.0, which is act_dot for actdim 1), and no control.
+* **Unknown models** (no registration, or no function for that slot) get, in an installed
+  slot, gain 0.0, bias 0.0, act_dot untouched (dyn returns 0.0, which is act_dot for actdim
+  1), and no control; in a slot that no model registered (not installed), MuJoCo's own
+  defaults: gain 1, bias 0, act_dot 0.
 * **Trap 2 (google-deepmind/mujoco#1014).** Compiling an MJCF with ``gaintype``/``biastype``/
   ``dyntype="user"`` while a Python callback for that slot is installed fails with
   ``ValueError: Error: engine error: Python exception raised``, from
@@ -142,28 +145,30 @@ def _control(m: mujoco.MjModel, d: mujoco.MjData) -> None:
 
 
 _SLOTS = (
-    ("act_gain", _gain),
-    ("act_bias", _bias),
-    ("act_dyn", _dyn),
-    ("control", _control),
+    ("act_gain", _gain, _GAIN),
+    ("act_bias", _bias, _BIAS),
+    ("act_dyn", _dyn, _DYN),
+    ("control", _control, _CONTROL),
 )
 
 
-def _install() -> None:
-    for slot, trampoline in _SLOTS:
+def _sync(wanted: set[str]) -> None:
+    """Install the trampolines of the slots in ``wanted`` and of every slot with a registration,
+    and uninstall the others: MuJoCo calls Python only where some model needs it (an installed
+    control trampoline alone costs about 0.9 us a step, and any installed slot makes
+    ``mujoco.batch`` refuse the model)."""
+    for slot, trampoline, table in _SLOTS:
         current = getattr(mujoco, f"get_mjcb_{slot}")()
-        if current is not None and current is not trampoline:
+        if (slot in wanted or table) and current is not None and current is not trampoline:
             raise RuntimeError(
                 f"mujoco.mjcb_{slot} is already set to {current!r} by someone else; "
                 "bistable_robot.mjcb owns the MuJoCo callbacks, register through it instead"
             )
-    for slot, trampoline in _SLOTS:
-        getattr(mujoco, f"set_mjcb_{slot}")(trampoline)
-
-
-def _uninstall() -> None:
-    for slot, trampoline in _SLOTS:
-        if getattr(mujoco, f"get_mjcb_{slot}")() is trampoline:
+    for slot, trampoline, table in _SLOTS:
+        current = getattr(mujoco, f"get_mjcb_{slot}")()
+        if slot in wanted or table:
+            getattr(mujoco, f"set_mjcb_{slot}")(trampoline)
+        elif current is trampoline:
             getattr(mujoco, f"set_mjcb_{slot}")(None)
 
 
@@ -203,8 +208,9 @@ def register(
 ) -> Handle:
     """Route MuJoCo's user-actuator callbacks for ``model`` to the given functions.
 
-    Installs the trampolines on the first registration. A slot left ``None`` gets the
-    fallback (0.0 / no-op) for this model.
+    Installs the trampoline of each slot given (only those: a slot no model uses stays empty,
+    so MuJoCo does not call Python for it). A slot left ``None`` gets the fallback (0.0 /
+    no-op) for this model if another model installed it.
 
     Args:
         model: the compiled model; every ``MjData`` made from it is served.
@@ -236,7 +242,7 @@ def register(
             f"model at {key:#x} is already registered; unregister its handle first "
             "(a copy of the model has its own address and can be registered)"
         )
-    _install()
+    _sync({f"act_{name}" if name != "control" else name for name, f in given.items() if f is not None})
     for table, f in ((_GAIN, gain), (_BIAS, bias), (_DYN, dyn), (_CONTROL, control)):
         if f is not None:
             table[key] = f
@@ -248,16 +254,15 @@ def register(
 def unregister(handle: Handle) -> None:
     """Remove a registration; the model gets the fallback again.
 
-    Unregistering a handle that is no longer active is a no-op. The trampolines are
-    uninstalled when the last registration goes, leaving MuJoCo with no Python callback.
+    Unregistering a handle that is no longer active is a no-op. A slot's trampoline is
+    uninstalled when its last registration goes, leaving MuJoCo with no Python callback there.
     """
     if _HANDLES.get(handle.key) is not handle:
         return
     del _HANDLES[handle.key]
-    for table in (_GAIN, _BIAS, _DYN, _CONTROL):
+    for _, _, table in _SLOTS:
         table.pop(handle.key, None)
-    if not _HANDLES:
-        _uninstall()
+    _sync(set())
 
 
 def is_registered(model: mujoco.MjModel) -> bool:
@@ -270,9 +275,15 @@ def n_registered() -> int:
     return len(_HANDLES)
 
 
+def installed_slots() -> tuple[str, ...]:
+    """The slots (``act_gain``, ``act_bias``, ``act_dyn``, ``control``) whose trampoline MuJoCo
+    currently calls: exactly those with a registration, outside :func:`suspended`."""
+    return tuple(slot for slot, t, _ in _SLOTS if getattr(mujoco, f"get_mjcb_{slot}")() is t)
+
+
 def installed() -> bool:
-    """True if this module's trampolines are the callbacks MuJoCo currently calls."""
-    return all(getattr(mujoco, f"get_mjcb_{slot}")() is t for slot, t in _SLOTS)
+    """True if MuJoCo currently calls into this module for some slot."""
+    return bool(installed_slots())
 
 
 @contextlib.contextmanager
@@ -283,8 +294,8 @@ def suspended() -> Iterator[None]:
     gymnasium ``MujocoEnv`` constructor. Do not step registered models inside the block:
     their user gain/bias/dyn then read as zero. Nests.
     """
-    saved = [(slot, getattr(mujoco, f"get_mjcb_{slot}")()) for slot, _ in _SLOTS]
-    for slot, _ in _SLOTS:
+    saved = [(slot, getattr(mujoco, f"get_mjcb_{slot}")()) for slot, _, _ in _SLOTS]
+    for slot, _, _ in _SLOTS:
         getattr(mujoco, f"set_mjcb_{slot}")(None)
     try:
         yield

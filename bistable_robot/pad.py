@@ -159,9 +159,29 @@ def adhesion_time_constant(level, target, pad: PadParams = PadParams()):
 def adhesion_level_rate(level, voltage_v, pad: PadParams = PadParams()):
     """Rate of the adhesion level (1/s) at ``level`` under ``voltage_v`` (V): ``(a_inf - a) / tau``.
 
-    The simulator integrates this law exactly, as MuJoCo's ``filterexact`` activation with the
-    time constant of :func:`adhesion_time_constant` (``bistable_robot.simulator``).
+    The simulator integrates this law exactly: see :func:`adhesion_level_step_rate`.
     """
     target = steady_adhesion_level(voltage_v, pad)
     tau = adhesion_time_constant(level, target, pad)
     return (target - np.asarray(level, dtype=float)) / tau
+
+
+def adhesion_level_step_rate(level, target, timestep_s: float, pad: PadParams = PadParams()):
+    """The rate (1/s) whose explicit Euler step of ``timestep_s`` is the exact solution of the lag.
+
+    ``(target - a) (1 - exp(-dt / tau)) / dt``, with ``tau`` the engage time while rising and
+    the release time while falling (:func:`adhesion_time_constant`): ``a + dt * rate`` is where
+    the first-order lag toward a constant ``target`` is after ``dt``, for any ``dt`` (an Euler
+    step of ``(target - a) / tau`` diverges for ``dt > 2 tau``, FIELD_NOTES 3.5). MuJoCo
+    integrates activations by Euler, so the simulator writes this rate as the pads' act_dot.
+
+    Args:
+        level: Adhesion level reached (-), any shape.
+        target: Steady level driven toward (-), broadcast with ``level``.
+        timestep_s: The step ``dt`` (s), > 0.
+        pad: Pad parameters (time constants).
+    """
+    dt = require_positive("timestep_s", timestep_s)
+    level = np.asarray(level, dtype=float)
+    tau = adhesion_time_constant(level, target, pad)
+    return (np.asarray(target, dtype=float) - level) * -np.expm1(-dt / tau) / dt

@@ -1,24 +1,27 @@
-"""The MuJoCo glue: one crawling robot in one scene, its actuator callbacks, and a gait run.
+"""The MuJoCo glue: one crawling robot in one scene, its actuator callback, and a gait run.
 
 This is the only module that owns an ``MjModel``/``MjData``. The shuttle actuator of
-``models/robot.xml`` is driven by one Python callback, dispatched per model through
-:mod:`bistable_robot.mjcb` so that simulators with different parameters coexist:
+``models/robot.xml`` is driven by one Python callback, the user bias of the shuttle,
+dispatched per model through :mod:`bistable_robot.mjcb` so that simulators with different
+parameters coexist. Per step it computes:
 
-- dyn (shuttle): the four internal stretches ``xi`` of network B, held in the shuttle
-  actuator's activations, whose rates the callback writes into ``act_dot``; and, in the same
-  pass, the whole shuttle force ``F_D(u, V_I, V_II, xi) - F_res(u)``, the membrane force of
-  the calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the links'
-  force from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`),
-  written as the constant of the actuator's affine bias, which MuJoCo applies in the same
-  step (it computes every ``act_dot`` before any actuator force).
+- the whole shuttle force ``F_D(u, V_I, V_II, xi) - F_res(u)``, the membrane force of the
+  calibrated elastomer (:class:`bistable_robot.dea_kernel.ScalarDEA`) minus the links' force
+  from the precomputed elliptic-integral lookup (:class:`bistable_robot.bidea.BiDEA`),
+  returned as the bias;
+- in the same pass, the rates of the four internal stretches ``xi`` of network B (the
+  shuttle actuator's activations) and of the three pads' adhesion levels (the pads'
+  activations, following ``(V / V_ref)**n`` with the engage or release time constant of
+  :mod:`bistable_robot.pad`), written into ``act_dot``. MuJoCo calls the bias after it has
+  computed every actuator's ``act_dot``, so those writes are what it integrates.
 
-The pads' adhesion levels are activations too, built-in exact first-order filters following
-``(V / V_ref)**n`` with the engage or release time constant of :mod:`bistable_robot.pad`.
-
-So the whole robot state (joints, membrane, pad charge) lives in MjData: reset, saved and
-restored with it. The shuttle joint coordinate ``q`` is the actuator coordinate ``u`` of
-:mod:`bistable_robot.dea` (0 at the bonded position, positive the way Sector II pushes, which
-is the robot's +x, its crawl direction).
+The callback reads and writes only the ``MjData`` it is given: a step is a function of
+``(model, data)`` alone, so ``mujoco.rollout`` on several threads, a second ``MjData`` or a
+restored state step exactly as the simulator does, and the model is never written after
+construction. The whole robot state (joints, membrane, pad charge) lives in MjData: reset,
+saved and restored with it. The shuttle joint coordinate ``q`` is the actuator coordinate ``u``
+of :mod:`bistable_robot.dea` (0 at the bonded position, positive the way Sector II pushes,
+which is the robot's +x, its crawl direction).
 
 A run raises :class:`~bistable_robot.errors.SimulationError` instead of returning numbers
 when the state stops being finite, the shuttle leaves the links' lookup range or MuJoCo
@@ -180,10 +183,11 @@ class Simulator:
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
         self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
+        self._pad_adr = tuple(self._pad_act.items())
         self._voltages = None
-        # A view of biasprm[0] of the shuttle: written by _dyn every step (see there).
-        self._bias_offset = self.model.actuator_biasprm[self._shuttle_id, :1]
-        self._handle = mjcb.register(self.model, dyn=self._dyn)
+        self._pad_time_constants_s = (self.pad.engage_time_s, self.pad.release_time_s)
+        self._pad_rate_timestep = None  # the timestep the pad rate factors below were made for
+        self._handle = mjcb.register(self.model, bias=self._shuttle_force)
         self.reset()
 
     def _set_contact_options(self, cone, impratio, noslip_iterations) -> None:
@@ -206,14 +210,22 @@ class Simulator:
 
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
-    def _dyn(self, m, d, i) -> float:
-        # MuJoCo computes every act_dot before any actuator force (mj_fwdActuation), so this
-        # callback evaluates the whole shuttle force, with the rates, and writes it as the
-        # constant of the shuttle's affine bias, which MuJoCo then applies: one Python call
-        # per step instead of two (a C-to-Python call costs about 1.3 us). This simulator's
-        # own data goes through views made once (each d.qpos access builds a new array
-        # object), as Python floats (numpy scalar arithmetic would double the kernel's
-        # cost); any other MjData of this model goes the general way.
+    def _pad_rate_factors(self, timestep_s: float) -> tuple[float, float]:
+        """``1 - exp(-dt / tau)`` for the engage and release time constants at ``dt`` (s)."""
+        if timestep_s != self._pad_rate_timestep:  # made once; again only if the timestep changes
+            self._pad_rate = tuple(-math.expm1(-timestep_s / tau) for tau in self._pad_time_constants_s)
+            self._pad_rate_timestep = timestep_s
+        return self._pad_rate
+
+    def _shuttle_force(self, m, d, i) -> float:
+        # The shuttle's user bias: MuJoCo calls it after every act_dot is computed
+        # (mj_fwdActuation), so this one call evaluates the whole shuttle force, which it
+        # returns, and writes the rates of the membrane's and the pads' states, which MuJoCo
+        # then integrates: one Python call per step (a C-to-Python call costs about 1.3 us).
+        # It touches only d, never the model. This simulator's own data goes through views
+        # made once (each d.qpos access builds a new array object), as Python floats (numpy
+        # scalar arithmetic would double the kernel's cost); any other MjData of this model
+        # goes the general way, with the same arithmetic.
         qpos, ctrl, act, act_dot = self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot)
         u = qpos[self._q].item()
         a = self._act
@@ -223,6 +235,13 @@ class Simulator:
             ctrl[self._shuttle_id].item() * ACTUATOR_REFERENCE_V,
             act[a : a + 4].tolist(),
         )
+        # Pads: the exact-exponential rate toward the target (pad.adhesion_level_step_rate),
+        # replacing the integrator's act_dot (= ctrl) that MuJoCo wrote before this call.
+        dt = m.opt.timestep
+        engage, release = self._pad_rate_factors(dt)
+        for actuator_id, adr in self._pad_adr:
+            target, level = ctrl[actuator_id].item(), act[adr].item()
+            act_dot[adr] = (target - level) * (engage if target > level else release) / dt
         if not self._membrane:
             force = 0.0
         if self._links:
@@ -235,8 +254,7 @@ class Simulator:
                 )
             held = min(max(mech, self._d_stop_low), self._d_stop_high)
             force -= self._direction * self._lookup.force_unchecked(held)
-        self._bias_offset[0] = force  # the affine bias's constant: the shuttle force this step
-        return 0.0
+        return force
 
     # --- state ------------------------------------------------------------------------------
 
@@ -244,7 +262,7 @@ class Simulator:
         """Home keyframe, membrane relaxed at the bonded state, pads released."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         self.data.act[self._act : self._act + 4] = self.actuator.material.prestretch
-        self._voltages = None  # the next apply() sets every control and pad time constant
+        self._voltages = None  # the next apply() sets every control
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -273,12 +291,10 @@ class Simulator:
         return tuple(float(self.data.act[self._pad_act[i]]) for i in self._pad_ids)
 
     def apply(self, voltages: Voltages) -> None:
-        """Set the controls from the four voltages (V).
+        """Set the controls from the four voltages (V): nothing but ``data.ctrl``.
 
-        A pad's lag is MuJoCo's exact first-order filter (``filterexact``) whose time
-        constant is set here whenever its target changes: the engage time if the target is
-        above the level reached, else the release time. With a constant target the level
-        approaches it monotonically, so the choice holds until the next change.
+        A pad's control is its target level ``(V / V_ref)**n``; its lag (engage while the level
+        rises, release while it falls) is applied by the callback from ``(ctrl, act)``.
         """
         if voltages == self._voltages:
             return  # per-step gaits repeat their voltages: nothing to redo
@@ -297,10 +313,7 @@ class Simulator:
                 raise ValueError(
                     f"pad voltage {volts!r} V is outside the allowed range [0, {p.max_voltage_v:g}] V"
                 )
-            target = (volts / p.reference_voltage_v) ** p.voltage_exponent
-            ctrl[actuator_id] = target
-            rising = target > self.data.act[self._pad_act[actuator_id]]
-            self.model.actuator_dynprm[actuator_id, 0] = p.engage_time_s if rising else p.release_time_s
+            ctrl[actuator_id] = (volts / p.reference_voltage_v) ** p.voltage_exponent
         self._voltages = tuple(voltages)
 
     def step(self, voltages: Voltages, nstep: int = 1) -> None:

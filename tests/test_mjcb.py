@@ -169,12 +169,29 @@ def test_compile_with_user_types_while_installed():
         assert mjcb.installed()
         for m in (m2, m3, m4):
             assert m.nu == 1 and m.na == 2 and m.actuator_gaintype[0] == mujoco.mjtGain.mjGAIN_USER
-        # The freshly compiled, unregistered model steps with the fallback (gain = bias = 0).
+        # The freshly compiled, unregistered model steps with the bias slot's fallback (0)
+        # and, in the gain slot that nothing registered and so is not installed, MuJoCo's
+        # own default gain 1: force = 1 * act[last].
+        assert mjcb.installed_slots() == ("act_bias",)
         d2 = mujoco.MjData(m2)
         d2.ctrl[0] = 1.0
         d2.act[:] = 1.0
         mujoco.mj_step(m2, d2)
-        assert d2.actuator_force[0] == 0.0 and np.all(d2.act == 1.0)
+        assert d2.actuator_force[0] == 1.0 and np.all(d2.act == 1.0)
+
+
+def test_only_slots_with_registrations_are_installed():
+    """MuJoCo calls Python only for the slots some model uses (issue: the control slot was
+    installed for everyone, a Python call per step for nothing, and mujoco.batch refused)."""
+    a = mujoco.MjModel.from_xml_string(osc_xml(USER_ACT))
+    b = mujoco.MjModel.from_xml_string(osc_xml(USER_ACT))
+    with mjcb.register(a, bias=spring(1.0)):
+        assert mjcb.installed_slots() == ("act_bias",)
+        assert mujoco.get_mjcb_control() is None and mujoco.get_mjcb_act_dyn() is None
+        with mjcb.register(b, gain=zero_gain, control=lambda m, d: None):
+            assert mjcb.installed_slots() == ("act_gain", "act_bias", "control")
+        assert mjcb.installed_slots() == ("act_bias",)
+    assert mjcb.installed_slots() == ()
 
 
 def test_load_model_xml_and_mjb_while_installed(tmp_path):

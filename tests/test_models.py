@@ -89,10 +89,11 @@ def test_user_variant_compiles_without_callbacks(scene):
     model = _load(scene, builtin=False)
     shuttle = model.actuator("shuttle")
     assert shuttle.gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED and shuttle.gainprm[0] == 0.0
-    # Affine bias with zero parameters: the dyn callback sets its constant each step.
-    assert shuttle.biastype[0] == mujoco.mjtBias.mjBIAS_AFFINE
-    np.testing.assert_array_equal(shuttle.biasprm[:3], 0.0)
+    # User bias: the one callback returns the force and writes the rates of every state.
+    assert shuttle.biastype[0] == mujoco.mjtBias.mjBIAS_USER
     assert shuttle.dyntype[0] == mujoco.mjtDyn.mjDYN_USER
+    for name in ("front", "middle", "rear"):  # the callback replaces the integrator's rate
+        assert model.actuator(f"pad_{name}_adhesion").dyntype[0] == mujoco.mjtDyn.mjDYN_INTEGRATOR
     assert model.actuator_actnum[shuttle.id] == 4
     assert model.actuator_trnid[shuttle.id, 0] == model.joint("shuttle_slide").id
 

@@ -6,6 +6,7 @@ import pytest
 from bistable_robot.pad import (
     PadParams,
     adhesion_level_rate,
+    adhesion_level_step_rate,
     ea_normal_force,
     steady_adhesion_level,
     substrate,
@@ -66,3 +67,18 @@ def test_bad_voltage_and_substrate_are_rejected():
         ea_normal_force(1e5)
     with pytest.raises(ValueError, match="allowed"):
         substrate("glass")
+
+
+@pytest.mark.parametrize("dt", [1e-4, 0.25e-3, 0.05, 1.0])  # 1 s is 3 times the release time
+def test_step_rate_makes_an_euler_step_exact(dt):
+    """One Euler step of the step rate lands on the closed-form lag, at any timestep (a plain
+    rate (target - a) / tau would overshoot past dt > tau)."""
+    pad = PadParams()
+    level = np.array([0.0, 0.3, 0.9, 0.5])
+    target = np.array([1.0, 1.0, 0.0, 0.5])
+    tau = np.array([pad.engage_time_s, pad.engage_time_s, pad.release_time_s, pad.release_time_s])
+    exact = target + (level - target) * np.exp(-dt / tau)
+    stepped = level + dt * adhesion_level_step_rate(level, target, dt, pad)
+    np.testing.assert_allclose(stepped, exact, rtol=1e-14, atol=1e-15)
+    with pytest.raises(ValueError, match="timestep_s=0"):
+        adhesion_level_step_rate(level, target, 0, pad)

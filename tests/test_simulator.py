@@ -3,12 +3,14 @@
 Gait runs (crawling, climbing, the gap, the benches) are in test_crawl.py.
 """
 
+import mujoco
 import numpy as np
 import pytest
+from mujoco import rollout
 
 from bistable_robot import bidea
 from bistable_robot.errors import SimulationError
-from bistable_robot.gait import Voltages
+from bistable_robot.gait import Gait, Voltages
 from bistable_robot.simulator import Simulator
 
 HOLD_FRAME_PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
@@ -93,3 +95,76 @@ def test_simulate_refuses_a_frequency_the_timestep_cannot_resolve_and_too_few_cy
         simulate("horizontal-paper", frequency=20.0, cycles=2, timestep=1e-3, actuator_delay_s=0.0)
     with pytest.raises(ValueError, match="cycles"):
         simulate("horizontal-paper", frequency=1.0, cycles=1)
+
+
+def _model_arrays(model) -> dict:
+    """Every array of an MjModel, copied: the model's whole numeric content."""
+    out = {}
+    for name in dir(model):
+        if name.startswith("_"):
+            continue
+        try:
+            value = getattr(model, name)
+        except Exception:  # properties that raise for this model kind
+            continue
+        if isinstance(value, np.ndarray):
+            out[name] = value.copy()
+    for name in ("timestep", "impratio", "integrator", "cone", "noslip_iterations"):
+        out[f"opt.{name}"] = np.array(getattr(model.opt, name))
+    return out
+
+
+def _gait_record(sim, gait, steps):
+    """Step ``sim`` under ``gait`` from its current state; the ctrl before each step and the
+    full physics state after it."""
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    size = mujoco.mj_stateSize(sim.model, spec)
+    controls, states = np.empty((steps, sim.model.nu)), np.empty((steps, size))
+    for k in range(steps):
+        sim.apply(gait(sim.data.time))
+        controls[k] = sim.data.ctrl
+        sim.step(gait(sim.data.time))
+        mujoco.mj_getState(sim.model, sim.data, states[k], spec)
+    return controls, states
+
+
+def test_a_gait_run_never_writes_the_model():
+    """A step is a function of (model, data) alone: after a gait run with snaps, pad switches
+    both ways and a reset, every array of the model is bit-equal to what it was. (The shuttle
+    force used to be written into actuator_biasprm and the pad lag into actuator_dynprm.)"""
+    with Simulator("horizontal-paper") as sim:
+        before = _model_arrays(sim.model)
+        _gait_record(sim, Gait(frequency_hz=2.0), 2400)  # 0.6 s: both pad switches, two snaps
+        sim.reset()
+        after = _model_arrays(sim.model)
+    changed = [name for name in before if not np.array_equal(before[name], after[name], equal_nan=True)]
+    assert changed == []
+
+
+def test_rollout_on_two_threads_equals_serial_and_the_simulator():
+    """mujoco.rollout from several initial states under several control sequences, on two
+    threads (a list of two MjData), is bit-identical to the same rollout on one thread and to
+    the Simulator's own stepping: nothing of a step lives outside (model, data)."""
+    steps = 1200
+    starts, warmstarts, controls, expected = [], [], [], []
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    with Simulator("horizontal-paper") as sim:
+        size = mujoco.mj_stateSize(sim.model, spec)
+        for warmup, gait in ((0, Gait(frequency_hz=2.0)), (700, Gait(frequency_hz=1.0)), (1500, Gait(2.0, reverse=True))):
+            sim.reset()
+            _gait_record(sim, Gait(frequency_hz=2.0), warmup)
+            start = np.empty(size)
+            mujoco.mj_getState(sim.model, sim.data, start, spec)
+            warmstarts.append(sim.data.qacc_warmstart.copy())  # the solver's start, not state
+            ctrl, states = _gait_record(sim, gait, steps)
+            starts.append(start), controls.append(ctrl), expected.append(states)
+        starts, controls, expected = np.array(starts), np.array(controls), np.array(expected)
+        shuttle_q = 1 + sim.model.jnt_qposadr[sim.model.joint("shuttle_slide").id]  # after time
+        warm = {"initial_warmstart": np.array(warmstarts)}
+        serial, _ = rollout.rollout(sim.model, mujoco.MjData(sim.model), starts, controls, **warm)
+        threaded, _ = rollout.rollout(
+            sim.model, [mujoco.MjData(sim.model), mujoco.MjData(sim.model)], starts, controls, **warm
+        )
+    np.testing.assert_array_equal(serial, expected)
+    np.testing.assert_array_equal(threaded, expected)
+    assert np.ptp(expected[:, :, shuttle_q]) > 1e-3  # the shuttle snapped within the runs
