@@ -3,9 +3,9 @@
 ``mujoco.set_mjcb_act_gain``, ``set_mjcb_act_bias``, ``set_mjcb_act_dyn`` and
 ``set_mjcb_control`` each hold ONE callable for the whole process (FIELD_NOTES 3.1). This module
 installs one trampoline in each slot some registered model uses (no other: an installed slot
-costs a Python call per step, and makes ``mujoco.batch`` refuse the model); each trampoline looks the model up in a dict and calls the
-functions registered for that model, so several simulators with different parameters can live
-and step in one process::
+costs a Python call per step, and makes ``mujoco.batch`` refuse the model); each trampoline
+looks the model up in a dict and calls the functions registered for that model, so several
+simulators with different parameters can live and step in one process::
 
     handle = mjcb.register(model, bias=lambda m, d, i: -k * d.qpos[0])
     mujoco.mj_step(model, data)

@@ -150,7 +150,8 @@ def test_rollout_on_two_threads_equals_serial_and_the_simulator():
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     with Simulator("horizontal-paper") as sim:
         size = mujoco.mj_stateSize(sim.model, spec)
-        for warmup, gait in ((0, Gait(frequency_hz=2.0)), (700, Gait(frequency_hz=1.0)), (1500, Gait(2.0, reverse=True))):
+        runs = ((0, Gait(frequency_hz=2.0)), (700, Gait(frequency_hz=1.0)), (1500, Gait(2.0, reverse=True)))
+        for warmup, gait in runs:
             sim.reset()
             _gait_record(sim, Gait(frequency_hz=2.0), warmup)
             start = np.empty(size)
