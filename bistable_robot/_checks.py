@@ -12,8 +12,19 @@ import math
 import numpy as np
 
 
+def require_bool(name: str, value) -> bool:
+    """Return ``value`` if it is a bool (Python's or numpy's), else raise: a switch is never
+    read from a number or a word ("yes", 2)."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise ValueError(f"{name}={value!r} must be true or false")
+
+
 def require_finite(name: str, value: float) -> float:
-    """Return ``value`` as a float if it is a finite real number, else raise."""
+    """Return ``value`` as a float if it is a finite real number, else raise. A bool is not a
+    number here (``True`` would silently read as 1)."""
+    if isinstance(value, bool | np.bool_):
+        raise ValueError(f"{name}={value!r} is a bool; a finite real number is required")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -53,13 +64,17 @@ def require_in_range(
     The interval is ``[low, high]`` with each end open or closed as asked; the error
     message prints it in that notation.
     """
-    number = require_finite(name, value)
+    left = "[" if low_inclusive else "("
+    right = "]" if high_inclusive else ")"
+    allowed = f"the allowed range {left}{low:g}, {high:g}{right}"
+    try:
+        number = require_finite(name, value)
+    except ValueError as error:
+        raise ValueError(f"{error}, in {allowed}") from None
     above_low = number >= low if low_inclusive else number > low
     below_high = number <= high if high_inclusive else number < high
     if not (above_low and below_high):
-        left = "[" if low_inclusive else "("
-        right = "]" if high_inclusive else ")"
-        raise ValueError(f"{name}={value!r} is outside the allowed range {left}{low:g}, {high:g}{right}")
+        raise ValueError(f"{name}={value!r} is outside {allowed}")
     return number
 
 

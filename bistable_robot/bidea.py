@@ -35,7 +35,7 @@ from bistable_robot import dea
 from bistable_robot._checks import require_positive
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
-from bistable_robot.mechanism import MechanismLookup, MechanismParams, equilibria
+from bistable_robot.mechanism import MechanismLookup, MechanismParams, bias_too_small_message, equilibria
 
 STOP_FORCE_N = 1e3
 """Force (N) the mechanism resists with where its links run out of travel: a rigid stop."""
@@ -146,6 +146,16 @@ class BiDEA:
         low, high = self.lookup.displacement_range
         a5 = self.equilibria["a5_m"]
         # F_M(d) < 0 pulls the shuttle back toward a1 for d < 0; F_M > 0 past a5 resists it.
+        if not (self.lookup.force(low) <= -force and self.lookup.force(high) >= force):
+            raise ValueError(
+                bias_too_small_message(
+                    self.mechanism,
+                    self.axial_stretch,
+                    f"never resists with {force:g} N past its stable states within [{low:g}, {high:g}] m, "
+                    "where the simulator puts its joint stops",
+                    force,
+                )
+            )
         d_low = brentq(lambda d: self.lookup.force(d) + force, low, 0.0)
         d_high = brentq(lambda d: self.lookup.force(d) - force, a5, high)
         ends = sorted(

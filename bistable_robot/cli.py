@@ -33,6 +33,17 @@ def _millimetres(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of millimetres") from None
 
 
+def _bias_millimetres(text: str) -> float:
+    """argparse type: the shuttle bias in mm, returned in m; a value under 0.1 mm is a unit slip."""
+    bias = _millimetres(text)
+    if 0.0 < bias < 1e-4:  # zero and negatives: the library names the allowed range
+        raise argparse.ArgumentTypeError(
+            f"{text!r} mm is far below any bi-stable bias (the paper's robot uses 4 and 4.5); "
+            "--bias takes millimetres"
+        )
+    return bias
+
+
 def _kilovolts(text: str) -> float:
     """argparse type: a voltage given in kV, returned in V."""
     try:
@@ -103,7 +114,11 @@ def _cmd_crawl(args) -> int:
         overrides["reverse"] = True
     if args.fast:
         overrides["fidelity"] = "axis"
-    summary = simulate(args.scenario, frequency=args.frequency, cycles=args.cycles, **overrides).summary
+    progress = not args.no_progress and sys.stderr.isatty()
+    run = simulate(
+        args.scenario, frequency=args.frequency, cycles=args.cycles, progress=progress, **overrides
+    )
+    summary = run.summary
     if args.json:
         print(json.dumps(summary))
     else:
@@ -169,7 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="equilibria and force peaks of the bi-stable mechanism",
         description="Stable and unstable states, force peaks and zero crossings of F_M for one shuttle bias.",
     )
-    mechanism.add_argument("--bias", type=_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)")
+    mechanism.add_argument(
+        "--bias", type=_bias_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)"
+    )
     mechanism.add_argument(
         "--nominal", action="store_true", help="nominal 0.6 mm PETG links instead of the calibrated width"
     )
@@ -186,7 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Step displacement of the Bi-DEA and of the I-DEA, and the maximum output force, "
         "at a voltage.",
     )
-    bidea.add_argument("--bias", type=_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)")
+    bidea.add_argument(
+        "--bias", type=_bias_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)"
+    )
     bidea.add_argument(
         "--voltage", type=_kilovolts, default=4e3, help="Sector II step voltage in kV (default 4)"
     )
@@ -212,7 +231,9 @@ def build_parser() -> argparse.ArgumentParser:
     crawl.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
     crawl.add_argument("--cycles", type=int, default=4, help="whole cycles to run, >= 2 (default 4)")
     crawl.add_argument("--reverse", action="store_true", help="the reverse gait (walks backward)")
-    crawl.add_argument("--bias", dest="bias_m", type=_millimetres, help="shuttle bias h in mm (default 4)")
+    crawl.add_argument(
+        "--bias", dest="bias_m", type=_bias_millimetres, help="shuttle bias h in mm (default 4)"
+    )
     crawl.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
     crawl.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
     crawl.add_argument(
@@ -230,6 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"any other override of simulate(), repeatable; keys: {', '.join(OVERRIDES)}",
     )
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    crawl.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (shown on a terminal's stderr otherwise)"
+    )
     crawl.set_defaults(run=_cmd_crawl)
 
     validate = sub.add_parser(

@@ -25,8 +25,11 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from bistable_robot._checks import require_in_range, require_non_negative
+from bistable_robot._checks import require_bool, require_in_range, require_non_negative
 from bistable_robot.pad import PadParams
+
+DEFAULT_ACTUATOR_DELAY_S = PadParams.engage_time_s
+"""The gait's default delay of the sectors behind the pads (s): the pads' engage time constant."""
 
 MAX_ACTUATOR_VOLTAGE_V = 4000.0
 """Highest sector voltage (V): the paper's drive level, and the simulator's control 1. The
@@ -63,7 +66,8 @@ class Gait:
             paper's: Fig. 9c switches both together, and in this model that gait crawls
             backward (the membrane snaps the shuttle within milliseconds, before a pad
             switched at the same instant has engaged, so each snap drags the robot the wrong
-            way). ``actuator_delay_s=0`` runs the paper's gait as drawn.
+            way). ``actuator_delay_s=0`` runs the paper's gait as drawn. ``None`` (the
+            default) stands for the engage time constant and is replaced by it.
     """
 
     frequency_hz: float
@@ -71,15 +75,28 @@ class Gait:
     pad_voltage_v: float = 2500.0
     phase_split: float = 0.5
     reverse: bool = False
-    actuator_delay_s: float = PadParams.engage_time_s
+    actuator_delay_s: float | None = None
 
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
+        require_bool("reverse", self.reverse)
+        defaulted = self.actuator_delay_s is None
+        if defaulted:
+            object.__setattr__(self, "actuator_delay_s", DEFAULT_ACTUATOR_DELAY_S)
         require_in_range("actuator_voltage_v", self.actuator_voltage_v, 0.0, MAX_ACTUATOR_VOLTAGE_V)
         require_in_range("pad_voltage_v", self.pad_voltage_v, 0.0, PadParams.max_voltage_v)
         require_in_range("phase_split", self.phase_split, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
         shorter_step_s = min(self.phase_split, 1.0 - self.phase_split) * self.period_s
         require_non_negative("actuator_delay_s", self.actuator_delay_s)
+        if self.actuator_delay_s >= shorter_step_s and defaulted:
+            # The user set only the frequency: name it, with the highest one allowed.
+            highest = min(self.phase_split, 1.0 - self.phase_split) / self.actuator_delay_s
+            raise ValueError(
+                f"frequency_hz={self.frequency_hz!r} is too high for the gait's default actuator delay "
+                f"({self.actuator_delay_s:g} s, the pads' engage time): each gait step must outlast it, "
+                f"so frequency_hz < {highest:.4g} Hz at phase_split={self.phase_split:g}; or give a "
+                "shorter actuator_delay_s"
+            )
         if self.actuator_delay_s >= shorter_step_s:
             raise ValueError(
                 f"actuator_delay_s={self.actuator_delay_s!r} must be shorter than the shorter gait "

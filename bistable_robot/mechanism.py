@@ -35,6 +35,7 @@ lookup's nodes are continued from its nearest points instead of marching again.
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import functools
 import itertools
 import math
@@ -498,6 +499,56 @@ def branch_changes(
     return tuple(changes)
 
 
+def resists_past_stable_states(params: MechanismParams, *, axial_stretch: bool, force_n: float = 0.0) -> bool:
+    """Whether the links are bi-stable and, on the followed path, resist with ``force_n`` (N)
+    somewhere before a1 (pulled in tension) and past a5 (taut); from the 161 samples alone,
+    so cheap enough for a search over the bias."""
+    path = _samples(params, axial_stretch)[0]
+    d, f = path.displacement_m, path.force_n
+    ahead = d > 0.0
+    falls = np.flatnonzero(ahead[1:] & (f[:-1] > 0.0) & (f[1:] <= 0.0))
+    if not falls.size:
+        return False
+    rises = np.flatnonzero((np.arange(len(d) - 1) > falls[0]) & (f[:-1] < 0.0) & (f[1:] >= 0.0))
+    if not rises.size:
+        return False
+    return bool(f[~ahead].min() <= -force_n and f[rises[0] + 1 :].max() >= force_n)
+
+
+@functools.lru_cache(maxsize=8)
+def smallest_bias_m(
+    params: MechanismParams, *, axial_stretch: bool, force_n: float = 0.0, tolerance_m: float = 2e-5
+) -> float | None:
+    """The smallest bias h (m) at which links like ``params`` (its own bias ignored) satisfy
+    :func:`resists_past_stable_states`, by bisection between 0 and half the span (None if
+    even half the span does not); for error messages, so computed only on failure."""
+
+    def holds(bias: float) -> bool:
+        return resists_past_stable_states(
+            dataclasses.replace(params, bias_m=bias), axial_stretch=axial_stretch, force_n=force_n
+        )
+
+    low, high = 0.0, 0.5 * params.link_span_m
+    if not holds(high):
+        return None
+    while high - low > tolerance_m:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if holds(middle) else (middle, high)
+    return high
+
+
+def bias_too_small_message(params: MechanismParams, axial_stretch: bool, what: str, force_n: float = 0.0):
+    """``bias_m=... m: the mechanism ... ; allowed ...``, naming the smallest bias that works."""
+    smallest = smallest_bias_m(params, axial_stretch=axial_stretch, force_n=force_n)
+    allowed = (
+        f"with these links bias_m must be in [{smallest:.3g}, {params.link_span_m:g}) m"
+        if smallest is not None
+        else "no bias up to half the span works with these links"
+    )
+    hint = " (a bias is in metres: 4 mm is 4e-3 m)" if params.bias_m < 1e-4 else ""
+    return f"bias_m={params.bias_m!r} m{hint}: the mechanism {what}; {allowed}"
+
+
 def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
     """Zero crossings and force peaks of ``F_M`` on the followed path.
 
@@ -530,8 +581,10 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
         for i in range(len(d) - 1)
         if f[i] * f[i + 1] < 0.0 and not (d[i] < 0.0 < d[i + 1])
     ]
-    unstable = next(c for c, rising in crossings if not rising and c > 0.0)
-    a5 = next(c for c, rising in crossings if rising and c > unstable)
+    unstable = next((c for c, rising in crossings if not rising and c > 0.0), None)
+    a5 = next((c for c, rising in crossings if rising and c > unstable), None) if unstable else None
+    if a5 is None:
+        raise ValueError(bias_too_small_message(params, axial_stretch, "is not bi-stable"))
     changes = branch_changes(params, axial_stretch=axial_stretch)
     corners = [c for c, _, _ in changes if 0.0 < c < a5]
     cands = [(float(x), float(y), False) for x, y in zip(d, f, strict=True) if 0.0 < x < a5]

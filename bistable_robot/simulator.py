@@ -39,6 +39,7 @@ import mujoco
 import numpy as np
 
 from bistable_robot import mjcb
+from bistable_robot._checks import require_bool, require_finite, require_in_range
 from bistable_robot.calibration import calibrated_bidea, calibrated_geometry, calibrated_pad
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.errors import SimulationError
@@ -138,6 +139,7 @@ class Simulator:
     ):
         self.scenario = scenario
         path = scene_path(scenario)
+        require_bool("links", links)  # before its first use below
         self.actuator = calibrated_bidea(
             bias_m, lookup_points=lookup_points, lookup_interpolation=lookup_interpolation
         )
@@ -150,15 +152,13 @@ class Simulator:
         self._d_bonded = self.actuator.bonded_displacement_m
         self._direction = self.actuator.direction
         self._d_low, self._d_high = self._lookup.displacement_range
-        self._membrane, self._links = bool(membrane), bool(links)
+        self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
         if fidelity not in FIDELITIES:
             raise unknown_name("fidelity", fidelity, FIDELITIES)
         self.fidelity = fidelity
         self.model = mjcb.load_model(path) if fidelity == "full" else _axis_model(path)
         if timestep is not None:
-            if not (isinstance(timestep, int | float) and math.isfinite(timestep) and 0.0 < timestep <= 0.01):
-                raise ValueError(f"timestep={timestep!r} is outside the allowed range (0, 0.01] s")
-            self.model.opt.timestep = timestep
+            self.model.opt.timestep = require_in_range("timestep", timestep, 0.0, 0.01, low_inclusive=False)
         if integrator is not None:
             key = str(integrator).lower()
             if key not in INTEGRATORS:
@@ -198,9 +198,7 @@ class Simulator:
                 raise unknown_name("cone", cone, cones)
             opt.cone = cones[cone]
         if impratio is not None:
-            if not (isinstance(impratio, int | float) and math.isfinite(impratio) and impratio >= 1.0):
-                raise ValueError(f"impratio={impratio!r} must be a finite number >= 1")
-            opt.impratio = impratio
+            opt.impratio = require_in_range("impratio", impratio, 1.0, math.inf)
         if noslip_iterations is not None:
             if isinstance(noslip_iterations, bool) or int(noslip_iterations) != noslip_iterations:
                 raise ValueError(f"noslip_iterations={noslip_iterations!r} must be an integer >= 0")
@@ -379,6 +377,47 @@ class Run:
     summary: dict
 
 
+MAX_SAMPLES = 5_000_000
+"""Most time-series samples a run keeps (about 250 bytes each in memory): 5000 s simulated at
+the default 1 ms sampling."""
+
+
+def _checked_controller(controller: Callable) -> Callable[[float, Simulator], Voltages]:
+    """``controller`` with its every return checked: a :class:`Voltages`, or a sequence of four
+    finite numbers (V) made into one; anything else is a ValueError naming the return."""
+    if not callable(controller):
+        raise ValueError(f"controller={controller!r} is not callable; give controller(time_s, simulator)")
+
+    def checked(time_s: float, sim: Simulator) -> Voltages:
+        value = controller(time_s, sim)
+        if type(value) is Voltages:
+            voltages = value
+        else:
+            try:
+                voltages = Voltages(*(require_finite("voltage", v) for v in value))
+            except (TypeError, ValueError):
+                voltages = None
+        if voltages is None or not all(math.isfinite(v) for v in voltages):
+            raise ValueError(
+                f"controller returned {value!r} at t={time_s:.6g} s; it must return a Voltages or "
+                "4 finite numbers (V): sector_i, sector_ii, outer_pads, middle_pad"
+            )
+        try:
+            sim.apply(voltages)
+        except ValueError as error:
+            raise ValueError(f"controller returned {value!r} at t={time_s:.6g} s: {error}") from None
+        return voltages
+
+    return checked
+
+
+def _progress_bar(enabled: bool, total_s: float):
+    """A tqdm bar over simulated seconds on stderr, or a bar that does nothing."""
+    from tqdm import tqdm
+
+    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulated", disable=not enabled, leave=False)
+
+
 @dataclass(frozen=True)
 class _Gap:
     """The gap scene's ceiling: its id, its far edge (m) and the robot's rearmost point (m,
@@ -411,6 +450,7 @@ def simulate(
     cycles: int = 4,
     controller: Callable[[float, Simulator], Voltages] | None = None,
     sample_every_s: float = 1e-3,
+    progress: bool = False,
     **overrides,
 ) -> Run:
     """Run the Fig. 9c gait (or ``controller``) for ``cycles`` cycles and summarise the crawl.
@@ -419,9 +459,13 @@ def simulate(
         scenario: A name of :data:`SCENARIOS`.
         frequency: Gait frequency (Hz); a cycle must span at least 100 timesteps.
         cycles: Whole cycles to run (>= 2); the first is left out of the summary (start-up).
-        controller: ``controller(time_s, simulator) -> Voltages`` replacing the gait; the
-            gait overrides are then not allowed. Default :class:`~bistable_robot.gait.Gait`.
-        sample_every_s: Sampling interval of the returned time series (s).
+        controller: ``controller(time_s, simulator) -> Voltages`` (or any sequence of four
+            finite numbers, V: sector I, sector II, outer pads, middle pad) replacing the gait;
+            the gait overrides are then not allowed. Anything else it returns is named in a
+            ValueError. Default :class:`~bistable_robot.gait.Gait`.
+        sample_every_s: Sampling interval of the returned time series (s); a run keeps at
+            most :data:`MAX_SAMPLES` samples.
+        progress: Show a progress bar with the time left on stderr (tqdm; simulated seconds).
         **overrides: Any of :data:`OVERRIDES`: the simulator's ``bias_m``,
             ``pad_engage_time_s``, ``pad_release_time_s``, ``timestep``, ``integrator`` and
             the gait's fields (``actuator_voltage_v``, ``pad_voltage_v``, ``phase_split``,
@@ -452,9 +496,18 @@ def simulate(
         controller = gait
     elif gait_args:
         raise ValueError(f"gait overrides {sorted(gait_args)} cannot be combined with a controller")
+    else:
+        controller = _checked_controller(controller)
     if scenario not in SCENARIOS:
         raise unknown_name("scenario", scenario, SCENARIOS)
-    with Simulator(scenario, **sim_args) as sim:
+    samples = cycles * gait.period_s / sample_every_s
+    if samples > MAX_SAMPLES:
+        raise ValueError(
+            f"cycles={cycles!r} at {frequency:g} Hz would keep {samples:.3g} samples of the time series "
+            f"(one per sample_every_s={sample_every_s:g} s), more than the {MAX_SAMPLES:.0e} allowed "
+            f"(about {MAX_SAMPLES * 250 / 1e9:.2g} GB); run fewer cycles or sample less often"
+        )
+    with Simulator(scenario, **sim_args) as sim, _progress_bar(progress, cycles * gait.period_s) as bar:
         dt = sim.model.opt.timestep
         if gait.period_s < 100 * dt:
             raise ValueError(
@@ -483,6 +536,7 @@ def simulate(
             sim.check_warnings()
             cycle_x.append(sim.frame_x_m)
             strokes.append(hi - lo)
+            bar.update(gait.period_s)
         advance = np.diff(cycle_x)[1:]
         summary = {
             "scenario": scenario,

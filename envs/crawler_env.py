@@ -65,8 +65,7 @@ runs tilt below 0.4 mrad (vertical payload scene)."""
 
 MAX_SPEED_M_S = 10.0
 """Speed (m/s) of the frame or the shuttle above which the state counts as diverged: five times
-the fastest shuttle snap measured under the gait (1.8 m/s); it also bounds the observation
-space."""
+the fastest shuttle snap measured under the gait (1.8 m/s)."""
 
 SUBSTRATE_HALF_SIZE_M = 0.5
 """Half-size of every scene's substrate plane (m); a frame centre beyond it has left it."""
@@ -97,8 +96,11 @@ class CrawlerEnv(MujocoEnv):
     8    ``phase_cos``        1       ``cos(2 pi t f_ref)``, ``f_ref = phase_frequency_hz``
     ===  ===================  ======  ==========================================================
 
-    Bounds: x within the substrate (+-500 mm), u within the shuttle joint range (+-10 mm),
-    speeds within :data:`MAX_SPEED_M_S`, pad levels in [0, 4] (actuator ``actrange``).
+    Bounds are true bounds or none: pad levels in [0, 4] (the actuators' clamped ``actrange``)
+    and the phase in [-1, 1]; positions and speeds are unbounded (inf), because nothing holds
+    them exactly: the shuttle's stops are soft joint limits that a snap overshoots (by up to
+    about 1 mm under random voltages), and an observation past the substrate's edge or
+    :data:`MAX_SPEED_M_S` is the one that ends the episode.
 
     **Reward** per step = ``reward_progress + reward_energy`` with
     ``reward_progress`` = advance of the frame along +x during the step (mm), so an episode's
@@ -244,12 +246,10 @@ class CrawlerEnv(MujocoEnv):
         return self.action_space
 
     def _make_observation_space(self) -> spaces.Box:
-        speed_mm_s = MAX_SPEED_M_S * 1e3
-        u_low, u_high = (float(v) * 1e3 for v in self.model.jnt_range[self._joint_id("shuttle_slide")])
-        x_mm = SUBSTRATE_HALF_SIZE_M * 1e3
         level_high = float(self.model.actuator_actrange[self.model.actuator("pad_front_adhesion").id, 1])
-        low = np.array([-x_mm, -speed_mm_s, u_low, -speed_mm_s, 0.0, 0.0, 0.0, -1.0, -1.0])
-        high = np.array([x_mm, speed_mm_s, u_high, speed_mm_s, level_high, level_high, level_high, 1.0, 1.0])
+        inf = np.inf
+        low = np.array([-inf, -inf, -inf, -inf, 0.0, 0.0, 0.0, -1.0, -1.0])
+        high = np.array([inf, inf, inf, inf, level_high, level_high, level_high, 1.0, 1.0])
         return spaces.Box(low=low, high=high, dtype=np.float64)
 
     def _joint_id(self, name: str) -> int:

@@ -26,9 +26,21 @@ IDS = benvs.register_envs()
 PAPER = "BistableRobot/HorizontalPaper-v0"
 
 
+UNBOUNDED_WARNINGS = (
+    "A Box observation space minimum value is -infinity. This is probably too low.",
+    "A Box observation space maximum value is infinity. This is probably too high.",
+)
+"""Positions and speeds have no true bound, so the space says so (inf), which gymnasium flags
+as "probably" too low/high: the only warnings allowed, and only these."""
+
+
 def _gym_warnings(record) -> list[str]:
     # gymnasium's logger.warn prefixes its messages with "WARN:".
-    return [str(w.message) for w in record if "WARN:" in str(w.message)]
+    return _unexpected([str(w.message) for w in record if "WARN:" in str(w.message)])
+
+
+def _unexpected(messages: list[str]) -> list[str]:
+    return [m for m in messages if not any(u in m for u in UNBOUNDED_WARNINGS)]
 
 
 def _run(env, actions, seed=0) -> np.ndarray:
@@ -118,7 +130,7 @@ def test_check_env_with_rendering_in_a_fresh_interpreter():
     out = json.loads(done.stdout.strip().splitlines()[-1])
     assert set(out["ids"]) == set(IDS)
     for env_id, r in out["ids"].items():
-        assert r["warnings"] == [], env_id
+        assert _unexpected(r["warnings"]) == [], env_id
         assert r["shape"] == [240, 320, 3] and r["std"] > 0, env_id  # not a blank image
         assert r["open_callbacks"] == 1 and r["after_close"] == 0, env_id
     assert out["depth"]["shape"] == [48, 64] and out["depth"]["finite"] and out["depth"]["ptp"] > 0

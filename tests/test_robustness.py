@@ -18,11 +18,14 @@ from bistable_robot.simulator import Simulator
 LONG_RUN_STEPS = 10_000
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id", list(ENV_IDS.values()))
 def test_env_under_random_actions_stays_finite_or_terminates_properly(env_id):
     """10^4 env steps (100 s of robot time) of uniform random voltages. Every observation is
-    finite; every episode ends by leaving the substrate, by the time limit, or by a divergence
-    that is reported in info (MuJoCo warnings included), never by an exception."""
+    finite and inside the observation space (the shuttle once passed its soft stop by 1 mm,
+    outside a space that claimed the stops as bounds); every episode ends by leaving the
+    substrate, by the time limit, or by a divergence that is reported in info (MuJoCo
+    warnings included), never by an exception."""
     rng = np.random.default_rng(7)
     with gym.make(env_id) as env:
         obs, _ = env.reset(seed=7)
@@ -30,6 +33,7 @@ def test_env_under_random_actions_stays_finite_or_terminates_properly(env_id):
         for _ in range(LONG_RUN_STEPS):
             obs, reward, terminated, truncated, info = env.step(rng.uniform(0.0, 1.0, 4).astype(np.float32))
             assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+            assert obs in env.observation_space, obs
             if terminated:
                 assert info["off_substrate"] or (info["diverged"] and info["error"])
                 endings["diverged" if info["diverged"] else "off_substrate"] += 1
