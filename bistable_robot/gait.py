@@ -79,7 +79,7 @@ class Gait:
 
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
-        require_bool("reverse", self.reverse)
+        object.__setattr__(self, "reverse", require_bool("reverse", self.reverse))
         defaulted = self.actuator_delay_s is None
         if defaulted:
             object.__setattr__(self, "actuator_delay_s", DEFAULT_ACTUATOR_DELAY_S)

@@ -1,6 +1,7 @@
 """The bad-input battery: every public entry point answers bad input with a ValueError that
 names the parameter, the value and what is allowed; the CLI prints that one line, exit 2."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -135,3 +136,89 @@ def test_cli_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatc
     err = capsys.readouterr().err.strip()
     assert err and "\n" not in err and "Traceback" not in err
     assert [p.name for p in Path(tmp_path).iterdir()] == ["forces_is_a_file"]
+
+
+# Inputs people really type, each once a traceback, an unclear line or a wrong run with exit 0:
+# (argv, a regex the one line must match).
+CLI_MESSAGE_CASES = [
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "0.004"],
+     r"--bias: '0\.004' mm is far below any bi-stable bias .*--bias takes millimetres"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "0.5"],
+     r"bias_m=0\.0005 m: the mechanism is not bi-stable; with these links bias_m must be in \[0\.000\d+, 0\.021\) m"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "1"],
+     r"bias_m=0\.001 m: the mechanism never resists with 0\.5 N past its stable states .* bias_m must be in \[0\.001\d*, 0\.021\) m"),
+    (["mechanism", "--bias", "0.004"], r"--bias: '0\.004' mm is far below any bi-stable bias"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--set", "reverse=yes"],
+     r"^error: reverse='yes' must be true or false$"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--set", "reverse=2"],
+     r"^error: reverse=2\.0 must be true or false$"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--set", "impratio=true"],
+     r"^error: impratio=True is a bool; a finite real number is required, in the allowed range \[1, inf\]$"),
+    (["crawl", "--scenario", HP, "--frequency", "50"],
+     r"^error: frequency_hz=50\.0 is too high for the gait's default actuator delay .* frequency_hz < 7\.937 Hz"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--cycles", "1000000000"],
+     r"^error: cycles=1000000000 at 0\.5 Hz would keep 2e\+12 samples .* run fewer cycles or sample less often$"),
+    (["crawl", "--scenario", HP, "--frequency", "0.5", "--timestep", "nan"],
+     r"^error: timestep=nan is not finite; a finite real number is required, in the allowed range \(0, 0\.01\]$"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("argv", "pattern"), CLI_MESSAGE_CASES, ids=[" ".join(a[4:6] or a[:3]) for a, _ in CLI_MESSAGE_CASES]
+)
+def test_cli_typed_inputs_get_their_one_line(argv, pattern, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exit_:  # argparse's own usage errors
+        code = exit_.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert re.search(pattern, err), err
+    assert list(Path(tmp_path).iterdir()) == []  # nothing written
+
+
+def _returns(value):
+    return lambda time_s, sim: value
+
+
+CONTROLLER_CASES = [
+    ("None", _returns(None), r"controller returned None at t=0 s; it must return a Voltages or 4 finite numbers"),
+    ("three numbers", _returns((0.0, 4000.0, 2500.0)), r"controller returned \(0\.0, 4000\.0, 2500\.0\) at t=0 s"),
+    ("words", _returns("on"), r"controller returned 'on' at t=0 s"),
+    ("nan", _returns((0.0, NAN, 0.0, 0.0)), r"controller returned \(0\.0, nan, 0\.0, 0\.0\) at t=0 s"),
+    ("beyond the drive", _returns(np.array([0.0, 5000.0, 0.0, 0.0])),
+     r"controller returned array\(\[   0\., 5000\.,    0\.,    0\.\]\) at t=0 s: sector_ii=5000\.0 V is outside the allowed range \[0, 4000\] V"),
+    ("a bool", _returns((True, 0.0, 0.0, 0.0)), r"controller returned \(True, 0\.0, 0\.0, 0\.0\)"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("controller", "pattern"), [c[1:] for c in CONTROLLER_CASES], ids=[c[0] for c in CONTROLLER_CASES]
+)
+def test_a_controllers_bad_return_is_named(controller, pattern):
+    with pytest.raises(ValueError) as error:
+        simulate(HP, frequency=2.0, cycles=2, controller=controller)
+    assert re.search(pattern, str(error.value)), str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def test_a_controller_may_return_any_four_finite_numbers():
+    """A numpy array or a list of four in-range numbers is a Voltages: the run is the gait's."""
+    gait = Gait(frequency_hz=2.0)
+    reference = simulate(HP, frequency=2.0, cycles=2).summary["speed_mm_s"]
+    as_array = simulate(HP, frequency=2.0, cycles=2, controller=lambda t, s: np.array(gait(t)))
+    as_list = simulate(HP, frequency=2.0, cycles=2, controller=lambda t, s: list(gait(t)))
+    assert as_array.summary["speed_mm_s"] == reference == as_list.summary["speed_mm_s"]
+
+
+def test_switches_are_never_read_from_numbers_or_words():
+    for bad in ("yes", 2.0, 1, None):
+        with pytest.raises(ValueError, match=rf"reverse={bad!r} must be true or false"):
+            Gait(frequency_hz=1.0, reverse=bad)
+    with pytest.raises(ValueError, match=r"membrane='no' must be true or false"):
+        Simulator(HP, membrane="no")
+    with pytest.raises(ValueError, match=r"links=0 must be true or false"):
+        Simulator(HP, links=0)
+    assert Gait(frequency_hz=1.0, reverse=np.bool_(True)).reverse is True
