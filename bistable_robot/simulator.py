@@ -98,6 +98,13 @@ def _axis_model(path) -> mujoco.MjModel:
     return mjcb.compile_spec(spec)
 
 
+def _contiguous(what: str, indices: tuple[int, ...]) -> slice:
+    """The slice of consecutive ``indices`` (the model's layout, robot.xml, guarantees them)."""
+    if list(indices) != list(range(indices[0], indices[0] + len(indices))):
+        raise ValueError(f"{what} {indices} are not consecutive; robot.xml must declare the pads together")
+    return slice(indices[0], indices[0] + len(indices))
+
+
 class Simulator:
     """One robot in one scene, stepped with its callbacks installed.
 
@@ -183,7 +190,9 @@ class Simulator:
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
         self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
-        self._pad_adr = tuple(self._pad_act.items())
+        self._pad_ctrl_slice = _contiguous("pad actuator ids", self._pad_ids)
+        self._pad_act_slice = _contiguous("pad activation addresses", tuple(self._pad_act.values()))
+        self._opt = self.model.opt  # a view of the model's options, made once
         self._voltages = None
         self._pad_time_constants_s = (self.pad.engage_time_s, self.pad.release_time_s)
         self._pad_rate_timestep = None  # the timestep the pad rate factors below were made for
@@ -234,12 +243,17 @@ class Simulator:
             act[a : a + 4].tolist(),
         )
         # Pads: the exact-exponential rate toward the target (pad.adhesion_level_step_rate),
-        # replacing the integrator's act_dot (= ctrl) that MuJoCo wrote before this call.
-        dt = m.opt.timestep
+        # replacing the integrator's act_dot (= ctrl) that MuJoCo wrote before this call; as
+        # whole slices (the pads' controls and activations are contiguous), a third of the
+        # cost of element-wise access.
+        dt = (self._opt if m is self.model else m.opt).timestep
         engage, release = self._pad_rate_factors(dt)
-        for actuator_id, adr in self._pad_adr:
-            target, level = ctrl[actuator_id].item(), act[adr].item()
-            act_dot[adr] = (target - level) * (engage if target > level else release) / dt
+        act_dot[self._pad_act_slice] = [
+            (target - level) * (engage if target > level else release) / dt
+            for target, level in zip(
+                ctrl[self._pad_ctrl_slice].tolist(), act[self._pad_act_slice].tolist(), strict=True
+            )
+        ]
         if not self._membrane:
             force = 0.0
         if self._links:
