@@ -20,6 +20,46 @@ def _umask() -> int:
     return mask
 
 
+def check_writable(
+    path: str | os.PathLike[str], what: str = "-o", *, make_folders: bool = False, folder: bool = False
+) -> None:
+    """Raise ValueError, before any work, if ``path`` cannot be written by :func:`atomic_write`.
+
+    An atomic write needs a folder it can create files in, so that folder is what is checked
+    (``os.access``; as root it passes whatever the mode bits say, as the write would).
+
+    Args:
+        path: The file to be written, or with ``folder`` the folder to write files into.
+        what: How the user gave the path (``--json``, ``-o``); it starts the message.
+        make_folders: Missing folders will be created (``mkdir -p``): then the nearest one that
+            exists must be a writable folder.
+        folder: ``path`` is itself a folder (to be created if ``make_folders``), not a file.
+
+    Raises:
+        ValueError: One line naming ``what``, the path and why, e.g. ``--json '/nonexistent/x.json':
+            the folder /nonexistent does not exist``.
+    """
+    path = Path(path)
+    shown = f"{what} {str(path)!r}"
+    if not folder and path.is_dir():
+        raise ValueError(f"{shown}: is a folder; give a file name")
+    target = path if folder else path.parent
+    probe = target
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if probe != target and not make_folders:
+        raise ValueError(f"{shown}: the folder {target} does not exist")
+    if not probe.is_dir():
+        raise ValueError(f"{shown}: {probe} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ValueError(f"{shown}: the folder {probe} is not writable")
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """``error`` of the same class, naming the destination instead of the temporary file."""
+    return type(error)(error.errno, error.strerror, str(path))
+
+
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None] | str, *, suffix: str = ".tmp"):
     """Write ``path`` atomically.
 
@@ -28,9 +68,16 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None] | st
         write: The text to write, or a function that writes the file at the temporary path it is
             given (for writers that take a path: matplotlib, ffmpeg).
         suffix: Ending of the temporary name, for writers that infer the format from it (``.mp4``).
+
+    Raises:
+        OSError: The file cannot be written; the error names ``path``, never the temporary file
+            (which users never asked for).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    except OSError as error:
+        raise _naming(error, path) from None
     try:
         if isinstance(write, str):
             with os.fdopen(fd, "w", newline="") as f:
@@ -43,9 +90,11 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None] | st
         # mkstemp makes the file private (0600); give it the mode a plain open() would.
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as error:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(error, OSError) and error.filename == tmp:
+            raise _naming(error, path) from None
         raise
 
 
