@@ -10,10 +10,17 @@ serialises on the GIL (FIELD_NOTES 3.12).
 
 Results go to a CSV, one row per point, appended (flushed and fsynced) the moment the point
 finishes, so a sweep killed at any time keeps every finished point. A rerun with the same
-output skips the points already in the file (key: scenario, frequency and parameter values;
-not ``cycles``), repairing a partial last line first. A Fig. 11-style PNG (speed in mm/s
-against frequency in Hz, one line per combination of the other parameters) is written next
-to the CSV.
+output skips the points already in the file whose ``run_key`` (:func:`run_key`: every input
+that changes a result) is the point's, repairing a partial last line first. A row of the point
+with another key (other cycles, another package version or calibration; or no key, from a CSV
+written before keys existed) is stale: the point runs again, and the stale row stays in the
+file until its replacement is written, then is dropped in the same atomic rewrite, so an
+interrupted rerun loses nothing. A Fig. 11-style PNG (speed in mm/s against frequency in Hz,
+one line per combination of the other parameters, failed points as red crosses) is written
+next to the CSV; the CSV's folder must exist.
+
+Ctrl-C stops a sweep at once: queued points are cancelled, the workers (which ignore SIGINT,
+so that only this process handles it) are terminated, and every row already written stays.
 
 Bad input (unknown scenario or parameter, a frequency that is not finite and > 0, a value a
 point's gait or simulator would refuse) raises ValueError before any point runs; a point
@@ -25,20 +32,26 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import contextlib
 import csv
 import dataclasses
+import functools
+import hashlib
 import io
 import itertools
+import json
 import math
 import multiprocessing
 import numbers
 import os
+import signal
+import sys
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from bistable_robot.atomic import atomic_write
+from bistable_robot.atomic import atomic_write, check_writable
 from bistable_robot.scenes import GAIT_OVERRIDES, OVERRIDES, SCENARIOS, unknown_name
 
 BASE_COLUMNS = ("scenario", "frequency_hz")
@@ -50,23 +63,27 @@ RESULT_COLUMNS = (
     "touched_ceiling",
     "slid_back",
     "max_slip_mm",
+    "fell",
+    "fell_at_s",
     "cycles",
     "timestep",
     "integrator",
     "error",
     "version",
     "wall_s",
+    "run_key",
 )
 """Columns after the parameters. Scene-specific results (``crossed``/``touched_ceiling`` of the
-gap scene, ``slid_back``/``max_slip_mm`` of the vertical ones) are empty elsewhere; ``error``
-is empty unless the point's simulation diverged; ``wall_s`` is the point's wall time (s) in its
-worker; ``version`` the package version the worker ran."""
+gap scene, ``slid_back``/``max_slip_mm`` of the vertical ones) are empty elsewhere, as are
+``fell``/``fell_at_s`` (s) where simulate() does not report falls; ``error`` is empty unless the
+point's simulation diverged; ``wall_s`` is the point's wall time (s) in its worker; ``version``
+the package version the worker ran; ``run_key`` the point's :func:`run_key`."""
 
-_SUMMARY_KEYS = RESULT_COLUMNS[:10]
+_SUMMARY_KEYS = RESULT_COLUMNS[: RESULT_COLUMNS.index("integrator") + 1]
 _FLOAT_COLUMNS = {"frequency_hz", "speed_mm_s", "stride_mm", "shuttle_stroke_mm", "max_slip_mm", "timestep"}
-_FLOAT_COLUMNS |= {"wall_s"}
-_BOOL_COLUMNS = {"crossed", "touched_ceiling", "slid_back"}
-_TEXT_COLUMNS = {"scenario", "integrator", "error", "version"}
+_FLOAT_COLUMNS |= {"wall_s", "fell_at_s"}
+_BOOL_COLUMNS = {"crossed", "touched_ceiling", "slid_back", "fell"}
+_TEXT_COLUMNS = {"scenario", "integrator", "error", "version", "run_key"}
 
 LOW_FREQUENCY_HZ = 0.5
 """Below this frequency (Hz) a point runs 3 cycles by default, else 4 (the first is dropped by
@@ -100,16 +117,37 @@ class SerialExecutor(cf.Executor):
         return future
 
 
+def ignore_sigint() -> None:
+    """Pool initializer: a worker ignores SIGINT. Ctrl-C signals the whole foreground process
+    group; only the parent handles it, and it ends the workers (:func:`stop_executor`)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def default_executor(workers: int | None = None) -> cf.ProcessPoolExecutor:
-    """A ProcessPoolExecutor of ``workers`` processes (default ``os.cpu_count()``), started by spawn.
+    """A ProcessPoolExecutor of ``workers`` processes (default ``os.cpu_count()``), started by spawn,
+    whose workers ignore SIGINT (:func:`ignore_sigint`).
 
     Spawn, not fork: the parent has imported MuJoCo and runs tqdm's monitor thread, and a
     forked child of a threaded process can inherit held locks; spawned workers also start
     clean, as Dask's do, so every executor runs the points in the same kind of interpreter.
     """
     return cf.ProcessPoolExecutor(
-        max_workers=workers or os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")
+        max_workers=workers or os.cpu_count() or 1,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=ignore_sigint,
     )
+
+
+def stop_executor(executor: cf.ProcessPoolExecutor) -> None:
+    """Stop ``executor`` now: cancel its queued calls and terminate its workers (the calls they
+    were running are lost), then wait until every worker has exited."""
+    # Python 3.14 has ProcessPoolExecutor.terminate_workers(); before it, the pool's process map.
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    for process in processes:
+        process.terminate()
+    executor.shutdown(wait=True, cancel_futures=True)
+    for process in processes:
+        process.join()
 
 
 # --- the worker -----------------------------------------------------------------------------
@@ -178,7 +216,40 @@ def _norm(value) -> str:
 
 
 def _key(scenario: str, frequency_hz, params: Mapping) -> tuple:
+    """Which grid point a row is (its place in the grid; :func:`run_key` says if it is current)."""
     return (scenario, _norm(frequency_hz), tuple((name, _norm(params[name])) for name in sorted(params)))
+
+
+@functools.cache
+def _calibration_sha256() -> str:
+    """sha256 (hex) of ``bistable_robot/data/calibration.json``: the design, until a design object exists."""
+    from importlib.resources import files
+
+    return hashlib.sha256(files("bistable_robot").joinpath("data/calibration.json").read_bytes()).hexdigest()
+
+
+def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int) -> str:
+    """The identity of a point's result: 16 hex digits of the sha256 of a canonical JSON of every
+    input that changes it (scenario, frequency in Hz, each parameter value, cycles, the package
+    version and the calibration data). A row is reused only if its ``run_key`` is the point's;
+    anything new that changes results (a ``RobotDesign``) is added here and nowhere else."""
+    from bistable_robot import __version__
+
+    inputs = {
+        "scenario": scenario,
+        "frequency_hz": _norm(frequency_hz),
+        "params": {name: _norm(value) for name, value in params.items()},
+        "cycles": int(cycles),
+        "version": __version__,
+        "calibration_sha256": _calibration_sha256(),
+    }
+    canonical = json.dumps(inputs, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()[:16]
+
+
+def is_failed(row: Mapping) -> bool:
+    """Whether a row is a failed point: its simulation diverged (``error``) or the robot fell."""
+    return bool(row.get("error")) or row.get("fell") in (True, "true")
 
 
 def _typed(column: str, text: str):
@@ -290,13 +361,17 @@ def _line(values: Iterable) -> str:
     return buffer.getvalue()
 
 
-def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
+def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[list[str]]]:
     """Prepare ``path`` for appending: create it with ``header``, or read its rows, dropping a
     partial last line (atomic rewrite). Returns the file's header (its column order, which new
-    rows follow) and its rows as typed dicts.
+    rows follow) and its rows as lists of cells.
+
+    A file of an older version of this module (without some of :data:`RESULT_COLUMNS`, such
+    as ``run_key``) is rewritten with ``header``, its rows kept with those cells empty: without
+    a key they are stale, so their points run again and replace them.
 
     Raises:
-        ValueError: The file has other columns (another set of parameters).
+        ValueError: The file has other columns (another set of parameters, or a newer version's).
     """
     text = path.read_text() if path.exists() else ""
     # A row is appended with one write of one line, so a process killed mid-write leaves at
@@ -307,7 +382,7 @@ def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
         atomic_write(path, _line(header))
         return header, []
     existing = rows[0]
-    if sorted(existing) != sorted(header):
+    if sorted(_param_columns(existing)) != sorted(_param_columns(header)) or set(existing) - set(header):
         raise ValueError(
             f"{path} has the columns {existing}, but this sweep writes {header}: another set of "
             "parameters; use another output file"
@@ -315,10 +390,13 @@ def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
     body = rows[1:]
     if body and len(body[-1]) != len(existing):
         body = body[:-1]  # a line cut at a quoted newline; cannot happen with _cell, kept for safety
-        complete = _line(existing) + "".join(_line(r) for r in body)
+    if set(existing) != set(header):
+        body = [[dict(zip(existing, r, strict=True)).get(c, "") for c in header] for r in body]
+        existing = header
+    complete = _line(existing) + "".join(_line(r) for r in body)
     if complete != text:
         atomic_write(path, complete)
-    return existing, [{c: _typed(c, v) for c, v in zip(existing, r, strict=True)} for r in body]
+    return existing, body
 
 
 # --- the sweep ------------------------------------------------------------------------------
@@ -327,7 +405,8 @@ def _open_csv(path: Path, header: list[str]) -> tuple[list[str], list[dict]]:
 @dataclass(frozen=True)
 class SweepResult:
     """What a sweep did: ``rows`` of the whole grid (grid order), points ``ran`` now, ``skipped``
-    (already in the CSV), ``failed`` (rows with an error, of the grid), ``wall_s`` (s), paths."""
+    (already in the CSV with their key), ``failed`` (rows of the grid that :func:`is_failed`),
+    ``wall_s`` (s), paths."""
 
     rows: list[dict]
     ran: int
@@ -357,62 +436,87 @@ def sweep(
     output = Path(output)
     if output.suffix.lower() != ".csv":
         raise ValueError(f"output={str(output)!r} is not allowed; it must be a file name ending in .csv")
+    check_writable(output, "output")
     if workers is not None:
         if executor is not None:
             raise ValueError("workers applies to the default executor only; size your executor instead")
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers={workers!r} must be an integer >= 1")
     names, points = _grid(scenario, frequencies, params, cycles)
+    keys = [run_key(scenario, freq, point, n) for freq, point, n in points]
     # timestep and integrator are results too; swept, they are one column, among the parameters.
     header = [*BASE_COLUMNS, *names, *(c for c in RESULT_COLUMNS if c not in names)]
-    output.parent.mkdir(parents=True, exist_ok=True)
-    columns, existing = _open_csv(output, header)
-    done = {_key(r["scenario"], r["frequency_hz"], {n: r[n] for n in names}): r for r in existing}
-    todo = [p for p in points if _key(scenario, p[0], p[1]) not in done]
+    columns, lines = _open_csv(output, header)
+    in_file = [{c: _typed(c, v) for c, v in zip(columns, r, strict=True)} for r in lines]
+    places = [_key(r["scenario"], r["frequency_hz"], {n: r[n] for n in names}) for r in in_file]
+    done = {r["run_key"]: r for r in in_file if r["run_key"] in set(keys)}
+    todo = [(point, key) for point, key in zip(points, keys, strict=True) if key not in done]
     skipped = len(points) - len(todo)
     # Longest first (simulated time cycles / f): the slow low-frequency points do not end up
     # alone on one core at the end.
-    todo.sort(key=lambda p: -p[2] / p[0])
+    todo.sort(key=lambda p: -p[0][2] / p[0][0])
     own = executor is None and bool(todo)
     if own:
         executor = default_executor(min(workers or os.cpu_count() or 1, len(todo)))
     bar = tqdm(total=len(todo), desc=f"sweep {scenario}", unit="point", disable=not progress)
-    futures: list[cf.Future] = []
-    try:
-        with open(output, "a", newline="") as f:
+    keys_of: dict[cf.Future, str] = {}
+    pending: set[cf.Future] = set()
 
-            def record(future: cf.Future) -> None:
-                row = future.result()  # a ValueError or a crashed worker stops the sweep here
-                f.write(_line(_cell(row.get(c)) for c in columns))
+    def record(future: cf.Future) -> None:
+        pending.discard(future)
+        row = future.result() | {"run_key": keys_of[future]}  # a ValueError or a crashed worker stops here
+        line = [_cell(row.get(c)) for c in columns]
+        place = _key(scenario, row["frequency_hz"], {n: row[n] for n in names})
+        if place in places:
+            # Stale rows of this point go in the same atomic write that adds their replacement.
+            kept = [i for i, p in enumerate(places) if p != place]
+            lines[:] = [lines[i] for i in kept] + [line]
+            places[:] = [places[i] for i in kept] + [place]
+            atomic_write(output, _line(columns) + "".join(_line(r) for r in lines))
+        else:
+            with open(output, "a", newline="") as f:
+                f.write(_line(line))
                 f.flush()
                 os.fsync(f.fileno())
-                done[_key(scenario, row["frequency_hz"], {n: row[n] for n in names})] = row
-                bar.update()
+            lines.append(line)
+            places.append(place)
+        done[row["run_key"]] = row
+        bar.update()
 
-            pending: set[cf.Future] = set()
-            for freq, point, n in todo:
-                futures.append(executor.submit(run_point, scenario, freq, point, n))
-                pending.add(futures[-1])
-                # Rows of points already finished go out now: an executor that runs calls at
-                # submit (SerialExecutor) would otherwise write nothing until the end.
-                for future in [p for p in pending if p.done()]:
-                    pending.discard(future)
-                    record(future)
-            for future in cf.as_completed(pending):
+    try:
+        for (freq, point, n), key in todo:
+            future = executor.submit(run_point, scenario, freq, point, n)
+            keys_of[future] = key
+            pending.add(future)
+            # Rows of points already finished go out now: an executor that runs calls at
+            # submit (SerialExecutor) would otherwise write nothing until the end.
+            for finished in [p for p in pending if p.done()]:
+                record(finished)
+        for future in cf.as_completed(list(pending)):
+            record(future)
+    except BaseException:
+        # Stopped (Ctrl-C, a crashed worker): points whose result is already here are kept too;
+        # a second failure while keeping them must not hide the first.
+        for future in [p for p in pending if p.done() and not p.cancelled() and p.exception() is None]:
+            with contextlib.suppress(Exception):
                 record(future)
+        if own:
+            stop_executor(executor)
+            own = False
+        raise
     finally:
         bar.close()
-        for future in futures:
+        for future in keys_of:
             future.cancel()
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
-    rows = [done[_key(scenario, freq, point)] for freq, point, _ in points]
+    rows = [done[key] for key in keys]
     png = plot_sweep(output) if plot else None
     return SweepResult(
         rows=rows,
         ran=len(todo),
         skipped=skipped,
-        failed=sum(1 for r in rows if r.get("error")),
+        failed=sum(1 for r in rows if is_failed(r)),
         wall_s=time.perf_counter() - started,
         csv_path=output,
         png_path=png,
@@ -467,9 +571,40 @@ def run_sweep(
 # --- the figure -----------------------------------------------------------------------------
 
 
+def plot_data(rows: list[dict], names: list[str]) -> tuple[dict[tuple, tuple[list, list]], list[float]]:
+    """What :func:`plot_sweep` draws, from a sweep CSV's rows (dicts of cell text).
+
+    Args:
+        rows: The CSV's rows.
+        names: Its parameter columns (:func:`_param_columns`).
+
+    Returns:
+        ``lines``: label -> (frequencies in Hz, ascending; speeds in mm/s, NaN at a failed point so
+        the line breaks there), the label a tuple of (column, value) pairs (the scenario's column
+        named ``""``, present when the rows hold several scenarios); and the sorted frequencies (Hz)
+        of the failed points (:func:`is_failed`, or no speed).
+    """
+    scenarios = sorted({r["scenario"] for r in rows})
+    points: dict[tuple, list[tuple[float, float]]] = {}
+    failed_hz = set()
+    for r in rows:
+        label = tuple(([("", r["scenario"])] if len(scenarios) > 1 else []) + [(n, r[n]) for n in names])
+        broken = is_failed(r) or not r.get("speed_mm_s")
+        frequency = float(r["frequency_hz"])
+        points.setdefault(label, []).append((frequency, math.nan if broken else float(r["speed_mm_s"])))
+        if broken:
+            failed_hz.add(frequency)
+    lines = {}
+    for label, xy in points.items():
+        xy.sort(key=lambda p: p[0])
+        lines[label] = ([x for x, _ in xy], [y for _, y in xy])
+    return lines, sorted(failed_hz)
+
+
 def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     """Fig. 11-style plot of a sweep CSV: speed (mm/s) against frequency (Hz), one line with markers
-    per scenario and combination of the other parameters; failed points left out.
+    per scenario and combination of the other parameters; a failed point (:func:`plot_data`)
+    breaks its line and is a red cross at the bottom of the axes, legend "failed".
 
     Args:
         csv_path: A CSV written by :func:`run_sweep`.
@@ -485,23 +620,23 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     csv_path = Path(csv_path)
     png_path = csv_path.with_suffix(".png") if png_path is None else Path(png_path)
     with open(csv_path, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("speed_mm_s")]
-    names = _param_columns(list(rows[0]) if rows else [])
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    lines, failed_hz = plot_data(rows, _param_columns(reader.fieldnames or []))
     scenarios = sorted({r["scenario"] for r in rows})
-    lines: dict[tuple, list[tuple[float, float]]] = {}
-    for r in rows:
-        label = tuple(([("", r["scenario"])] if len(scenarios) > 1 else []) + [(n, r[n]) for n in names])
-        lines.setdefault(label, []).append((float(r["frequency_hz"]), float(r["speed_mm_s"])))
     # Figure + Agg canvas rather than pyplot: no global backend state, safe in any process.
     figure = Figure(figsize=(5.0, 3.6), dpi=150, layout="constrained")
     FigureCanvasAgg(figure)
     ax = figure.add_subplot()
     markers = "osD^v<>ph*"
-    for i, (label, xy) in enumerate(sorted(lines.items())):
-        xy.sort()
+    for i, (label, (x, y)) in enumerate(sorted(lines.items())):
         text = ", ".join(_label(n, v) for n, v in label) or "speed"
-        ax.plot(*zip(*xy, strict=True), marker=markers[i % len(markers)], label=text)
-    frequencies = [x for xy in lines.values() for x, _ in xy]
+        ax.plot(x, y, marker=markers[i % len(markers)], label=text)
+    if failed_hz:
+        # x in data, y in axes units: on the bottom edge whatever the speeds' range.
+        ax.plot(failed_hz, [0.0] * len(failed_hz), linestyle="", marker="x", color="red", markersize=8,
+                clip_on=False, transform=ax.get_xaxis_transform(), label="failed")  # fmt: skip
+    frequencies = [f for x, _ in lines.values() for f in x]
     if log_x is None:
         log_x = bool(frequencies) and max(frequencies) >= 5 * min(frequencies)
     if log_x:
@@ -539,10 +674,23 @@ def _label(name: str, text: str) -> str:
 # --- CLI ------------------------------------------------------------------------------------
 
 
+def _elements(text: str, values: str) -> list[str]:
+    """The comma-separated elements of ``values`` (part of the argument ``text``); an empty one
+    (``1,,2``, a trailing comma) is refused, not skipped: it is a typo, not a request for fewer points."""
+    parts = values.split(",")
+    for position, part in enumerate(parts, start=1):
+        if not part.strip():
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: element {position} of {len(parts)} is empty; separate the values by single commas"
+            )
+    return parts
+
+
 def _frequency_list(text: str) -> list[float]:
     """argparse type: comma-separated frequencies (Hz)."""
+    parts = _elements(text, text)
     try:
-        return [float(part) for part in text.split(",") if part.strip()]
+        return [float(part) for part in parts]
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers (Hz)") from None
 
@@ -550,13 +698,24 @@ def _frequency_list(text: str) -> list[float]:
 def _param_values(text: str) -> tuple[str, list]:
     """argparse type: ``key=v1,v2,...``; each value a float, true/false or a name (integrator)."""
     key, sep, values = text.partition("=")
-    parts = [part for part in values.split(",") if part.strip()]
-    if not sep or not key.strip() or not parts:
+    if not sep or not key.strip() or not values.strip():
         raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=v1,v2,...")
-    return key.strip(), [_parse_value(part) for part in parts]
+    return key.strip(), [_parse_value(part) for part in _elements(text, values)]
+
+
+def _describe(row: dict, names: list[str]) -> str:
+    """A failed point in a few words: its frequency and parameters, and fell or error."""
+    where = " ".join([f"{row['frequency_hz']:g} Hz", *(f"{n}={row[n]}" for n in names)])
+    if row.get("error"):
+        return f"{where} (error)"
+    at = row.get("fell_at_s")
+    return f"{where} (fell{f' at {at:g} s' if at is not None else ''})"
 
 
 def _cmd_sweep(args) -> int:
+    from bistable_robot.cli import EXIT_FAILED
+
+    check_writable(args.output, "-o")
     params: dict[str, list] = {}
     for key, values in args.param:
         if key in params:
@@ -575,14 +734,24 @@ def _cmd_sweep(args) -> int:
         f"sweep {args.scenario}: {result.ran} points run, {result.skipped} skipped (already in the CSV), "
         f"{result.failed} failed, {result.wall_s:.1f} s wall: {result.csv_path}, {result.png_path}"
     )
-    return 0
+    if not result.failed:
+        return 0
+    bad = [_describe(r, list(params)) for r in result.rows if is_failed(r)]
+    print(
+        f"{len(bad)} of {len(result.rows)} sweep points failed (see the error and fell columns of "
+        f"{result.csv_path}): {', '.join(bad)}",
+        file=sys.stderr,
+    )
+    return 0 if args.allow_failures else EXIT_FAILED
 
 
 def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to ``subparsers`` (of :func:`bistable_robot.cli.build_parser`).
 
     The handler is set as both ``run`` (what :func:`bistable_robot.cli.main` calls) and ``func``;
-    it returns 0; bad input raises ValueError (one line and exit 2 in the CLI).
+    it returns 0, or :data:`bistable_robot.cli.EXIT_FAILED` (3) after writing everything if a point
+    failed (:func:`is_failed`) and ``--allow-failures`` is not given; bad input raises ValueError
+    (one line and exit 2 in the CLI). ``-o``'s folder must exist.
     """
     command = subparsers.add_parser(
         "sweep",
@@ -605,7 +774,16 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     )
     command.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     command.add_argument("--cycles", type=int, help="cycles per point (default 3 below 0.5 Hz, else 4)")
-    command.add_argument("-o", "--output", required=True, help="output CSV file (PNG written next to it)")
+    command.add_argument(
+        "-o", "--output", required=True, help="output CSV file in an existing folder (PNG written next to it)"
+    )
     command.add_argument("--no-progress", action="store_true", help="no progress bar")
-    command.set_defaults(run=_cmd_sweep, func=_cmd_sweep)
+    command.add_argument(
+        "--allow-failures",
+        action="store_true",
+        help="exit 0 even if points failed (diverged or fell); default: exit 3",
+    )
+    command.set_defaults(
+        run=_cmd_sweep, func=_cmd_sweep, interrupted="interrupted; rerun the same command to resume"
+    )
     return command

@@ -88,7 +88,9 @@ def test_returned_rows_match_the_csv_bit_for_bit(serial_csv, tmp_path):
     path = tmp_path / "copy.csv"
     shutil.copy(serial_csv, path)
     # Everything is in the CSV: the rerun runs nothing and returns the rows read back.
-    rows = sw.run_sweep(SCENARIO, FREQUENCIES, PARAMS, output=path, executor=NoWorkExecutor(), progress=False)
+    rows = sw.run_sweep(
+        SCENARIO, FREQUENCIES, PARAMS, output=path, executor=NoWorkExecutor(), cycles=CYCLES, progress=False
+    )
     assert [(r["frequency_hz"], r["bias_m"]) for r in rows] == [
         (2.0, 0.004),
         (2.0, 0.0045),
@@ -265,7 +267,8 @@ def test_cli_parses_values_and_prints_one_summary_line(serial_csv, tmp_path, cap
     shutil.copy(serial_csv, path)
     parser = argparse.ArgumentParser()
     sw.add_sweep_command(parser.add_subparsers(dest="command"))
-    argv = "sweep --scenario horizontal-paper --frequencies 2,1 --param bias_m=0.004,0.0045 --no-progress"
+    argv = "sweep --scenario horizontal-paper --frequencies 2,1 --param bias_m=0.004,0.0045 --cycles 2"
+    argv += " --no-progress"
     args = parser.parse_args([*argv.split(), "-o", str(path)])
     assert args.run(args) == 0  # all points in the CSV: nothing runs, no pool is started
     (line,) = capsys.readouterr().out.splitlines()
@@ -284,6 +287,6 @@ def test_swept_integrator_is_one_column_and_resumes(tmp_path):
     header = path.read_text().splitlines()[0].split(",")
     assert header.count("integrator") == 1 and header.index("integrator") < header.index("speed_mm_s")
     assert sorted(r["integrator"] for r in _read(path)) == ["implicit", "implicitfast"]
-    again = sw.sweep(*grid, output=path, executor=NoWorkExecutor(), progress=False, plot=False)
+    again = sw.sweep(*grid, output=path, executor=NoWorkExecutor(), cycles=CYCLES, progress=False, plot=False)
     assert (first.ran, again.ran, again.skipped) == (2, 0, 2)
     assert [r["speed_mm_s"] for r in again.rows] == [r["speed_mm_s"] for r in first.rows]
