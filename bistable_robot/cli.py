@@ -2,8 +2,10 @@
 
 Every subcommand has ``--help``. Bad input prints one line (the ValueError's message, which
 names the parameter, its value and what is allowed, or the OS error of an output path that
-cannot be written) and exits 2; a problem with no
-equilibrium or a diverging simulation prints one line and exits 3. No tracebacks.
+cannot be written) and exits 2; output paths are checked before any work. A problem with no
+equilibrium or a diverging simulation prints one line and exits 3, as do ``sweep`` and
+``validate`` after writing everything when a point or a row failed (unless
+``--allow-failures``). Ctrl-C prints one line and exits 130. No tracebacks.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from bistable_robot.errors import NoEquilibriumError, SimulationError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
+EXIT_INTERRUPTED = 130
+"""128 + SIGINT, what a shell reports for a command stopped by Ctrl-C."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,6 +43,17 @@ def _kilovolts(text: str) -> float:
         return float(text) * 1e3
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of kilovolts") from None
+
+
+def _output_folder(text: str) -> str:
+    """argparse type: a folder to write files into, created if missing; checked before any work."""
+    from bistable_robot.atomic import check_writable
+
+    try:
+        check_writable(text, "-o", folder=True, make_folders=True)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
 
 
 def _cmd_forces(args) -> int:
@@ -123,26 +138,39 @@ def _cmd_validate(args) -> int:
 
     from tqdm import tqdm
 
-    from bistable_robot.validation import check_ids, format_table, validate
+    from bistable_robot import validation
+    from bistable_robot.atomic import atomic_write, check_writable
+    from bistable_robot.sweep import ignore_sigint, stop_executor
 
-    ids = check_ids(args.ids.split(",") if args.ids else None)
-    with ProcessPoolExecutor(max_workers=args.workers) as pool, tqdm(desc="runs", file=sys.stderr) as bar:
+    ids = validation.check_ids(args.ids.split(",") if args.ids else None)
+    if args.json and args.json != "-":
+        check_writable(args.json, "--json")
+    pool = ProcessPoolExecutor(max_workers=args.workers, initializer=ignore_sigint)
+    try:
+        with tqdm(desc="runs", file=sys.stderr) as bar:
 
-        def progress(done, total):
-            bar.total = total
-            bar.update(done - bar.n)
+            def progress(done, total):
+                bar.total = total
+                bar.update(done - bar.n)
 
-        table = validate(ids, executor=pool, progress=progress)
-    print(format_table(table))
+            table = validation.validate(ids, executor=pool, progress=progress)
+    except BaseException:
+        stop_executor(pool)  # Ctrl-C or a failed run: no queued run goes on, no worker is left
+        raise
+    pool.shutdown()
+    # stdout carries the JSON alone when it goes there; the table then goes to stderr.
+    print(validation.format_table(table), file=sys.stderr if args.json == "-" else sys.stdout)
     if args.json:
         text = json.dumps(table, indent=2)
         if args.json == "-":
             print(text)
         else:
-            from bistable_robot.atomic import atomic_write
-
             atomic_write(args.json, text + "\n")
-    return 0
+    failed = [r["id"] for r in table if not r["passed"]]
+    if not failed:
+        return 0
+    print(f"{len(failed)} of {len(table)} validation rows failed: {', '.join(failed)}", file=sys.stderr)
+    return 0 if args.allow_failures else EXIT_FAILED
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -160,7 +188,13 @@ def build_parser() -> argparse.ArgumentParser:
         description="Mechanism force F_M (h = 4 and 4.5 mm), Bi-DEA/I-DEA force at 4 kV and the pad capacity "
         "against voltage; writes a PNG and the CSV of its numbers.",
     )
-    forces.add_argument("-o", "--output", default="out/forces", help="output folder (default: out/forces)")
+    forces.add_argument(
+        "-o",
+        "--output",
+        type=_output_folder,
+        default="out/forces",
+        help="output folder, created if missing (default: out/forces)",
+    )
     forces.add_argument("--json", action="store_true", help="print the summary as JSON")
     forces.set_defaults(run=_cmd_forces)
 
@@ -241,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--json", metavar="FILE", help="also write the rows as a JSON list (- for stdout)")
     validate.add_argument("--ids", help="comma-separated row ids to compute (default: all)")
     validate.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    validate.add_argument(
+        "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"
+    )
     validate.set_defaults(run=_cmd_validate)
 
     add_render_command(sub)
@@ -249,11 +286,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the console script; returns the process exit code."""
+    """Run the console script; returns the process exit code.
+
+    The one place that turns errors into one line and an exit code; a command cleans up after
+    itself (its workers, its partial files) in its own ``finally`` and may set the text
+    printed on Ctrl-C as the ``interrupted`` default of its parser.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except KeyboardInterrupt:
+        print(getattr(args, "interrupted", "interrupted"), file=sys.stderr)
+        return EXIT_INTERRUPTED
     except (NoEquilibriumError, SimulationError) as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_FAILED

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bistable_robot.atomic import atomic_write
+from bistable_robot.atomic import atomic_write, check_writable
 from bistable_robot.scenes import SCENARIOS
 
 DEFAULT_CAMERA = "track"
@@ -226,7 +226,9 @@ def render_video(
         scenario: A name of :data:`bistable_robot.simulator.SCENARIOS`.
         frequency: Gait frequency (Hz), > 0.
         seconds: Simulated duration (s), > 0 and at least one frame long.
-        output: Path of the ``.mp4`` file; its folder is created.
+        output: Path of the ``.mp4`` file; its folder is created (the nearest existing folder on
+            the way must be writable: checked before any work). Written atomically: a run that
+            fails or is interrupted (Ctrl-C) leaves no file there, and any earlier one as it was.
         width, height: Frame size (px), even integers in [16, 4096].
         fps: Frames per second of simulated time (and of the video), > 0.
         camera: A camera of the scene; default ``gap_side`` for ``gap-acrylic``, else ``track``.
@@ -262,6 +264,7 @@ def render_video(
         )
     if camera is not None and (not isinstance(camera, str) or not camera):
         raise ValueError(f"camera={camera!r} is not allowed; it must be a camera name of the scene")
+    check_writable(output, "output", make_folders=True)
 
     started = time.perf_counter()
     backend = choose_gl_backend()
@@ -304,6 +307,16 @@ def render_video(
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
 
             def write_frames(path: str) -> None:
+                try:
+                    encode_frames(path)
+                except RuntimeError as error:
+                    # Ctrl-C reaches ffmpeg too, and mediapy's close then reports its exit as a
+                    # RuntimeError that would hide the interrupt.
+                    if isinstance(error.__context__, KeyboardInterrupt):
+                        raise error.__context__ from None
+                    raise
+
+            def encode_frames(path: str) -> None:
                 nonlocal draw_s
                 with mediapy.VideoWriter(path, shape=(height, width), fps=fps) as writer:
                     bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=not progress)
@@ -357,6 +370,7 @@ def _even_pixels(text: str) -> int:
 
 
 def _cmd_render(args) -> int:
+    check_writable(args.output, "-o", make_folders=True)
     # render_video checks its inputs, then chooses the GL backend before importing mujoco.
     result = render_video(
         args.scenario,
@@ -368,6 +382,7 @@ def _cmd_render(args) -> int:
         fps=args.fps,
         camera=args.camera,
         fast=args.fast,
+        progress=not args.no_progress,
     )
     print(
         f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
@@ -392,7 +407,9 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
     render.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="scene to run")
     render.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
     render.add_argument("--seconds", type=float, required=True, help="simulated duration in s")
-    render.add_argument("-o", "--output", required=True, help="output file, ending in .mp4")
+    render.add_argument(
+        "-o", "--output", required=True, help="output file, ending in .mp4 (missing folders are created)"
+    )
     render.add_argument(
         "--width", type=_even_pixels, default=640, help="frame width in px, even (default 640)"
     )
@@ -406,5 +423,6 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
     render.add_argument(
         "--fast", action="store_true", help="no shadows or reflections (several times faster headless)"
     )
-    render.set_defaults(run=_cmd_render, func=_cmd_render)
+    render.add_argument("--no-progress", action="store_true", help="no progress bar")
+    render.set_defaults(run=_cmd_render, func=_cmd_render, interrupted="interrupted; no video written")
     return render
