@@ -541,8 +541,9 @@ def run_sweep(
         frequencies: Gait frequencies (Hz), each finite and > 0.
         params: Override name (:data:`~bistable_robot.scenes.OVERRIDES`) -> list of values, e.g.
             ``{"bias_m": [0.004, 0.0045]}`` (m); None for frequency alone.
-        output: Path of the ``.csv``; rows already in it are kept and their points skipped. The
-            PNG is written next to it (same stem).
+        output: Path of the ``.csv``, in an existing writable folder (checked first). Its rows
+            are kept; a point whose :func:`run_key` is in it is skipped, one with a stale row runs
+            again and its new row replaces the stale one. The PNG is written next to it (same stem).
         executor: Any :class:`concurrent.futures.Executor` (Dask ``client.get_executor()``, loky,
             :class:`SerialExecutor`); it is not shut down. Default :func:`default_executor`.
         workers: Processes of the default executor (default ``os.cpu_count()``).
@@ -554,7 +555,10 @@ def run_sweep(
         parameters and :data:`RESULT_COLUMNS`; the points skipped come from the CSV.
 
     Raises:
-        ValueError: Bad input, before any point runs; or the CSV has other columns.
+        ValueError: Bad input or an unwritable ``output``, before any point runs; or the CSV has
+            other columns.
+        KeyboardInterrupt: Ctrl-C; queued points are cancelled and the default executor's workers
+            ended, every row already written stays (a rerun resumes).
     """
     return sweep(
         scenario,
