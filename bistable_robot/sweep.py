@@ -449,7 +449,8 @@ def sweep(
     columns, lines = _open_csv(output, header)
     in_file = [{c: _typed(c, v) for c, v in zip(columns, r, strict=True)} for r in lines]
     places = [_key(r["scenario"], r["frequency_hz"], {n: r[n] for n in names}) for r in in_file]
-    done = {r["run_key"]: r for r in in_file if r["run_key"] in set(keys)}
+    wanted = set(keys)
+    done = {r["run_key"]: r for r in in_file if r["run_key"] in wanted}
     todo = [(point, key) for point, key in zip(points, keys, strict=True) if key not in done]
     skipped = len(points) - len(todo)
     # Longest first (simulated time cycles / f): the slow low-frequency points do not end up

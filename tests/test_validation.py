@@ -29,7 +29,8 @@ def test_every_claim_of_the_issue_has_a_row_and_kinds_follow_the_calibration():
 def test_validate_json_shape_and_calibration_rows_meet_their_data(tmp_path, capsys):
     ids = [*CALIBRATION_ROWS, "bidea_stroke_4kv_h4.5", "trend_ea_paper_above_acrylic"]
     out = tmp_path / "validation.json"
-    assert main(["validate", "--ids", ",".join(ids), "--json", str(out)]) == 0
+    # bidea_stroke_4kv_h4.5 is a known miss (docs/validation.md), which alone would exit 3.
+    assert main(["validate", "--ids", ",".join(ids), "--json", str(out), "--allow-failures"]) == 0
     assert "idea_stroke_4kv" in capsys.readouterr().out  # the printed table
     table = json.loads(out.read_text())
     assert isinstance(table, list) and [r["id"] for r in table] == [i for i in row_ids() if i in ids]
