@@ -762,8 +762,9 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
         "sweep",
         help="sweep crawl speed over gait frequency and any override, in parallel, resumable",
         description="Run the gait over frequencies x the product of --param values, one process per core; "
-        "append one CSV row per point as it finishes (a rerun skips the points already in the CSV) and "
-        "plot speed against frequency (PNG next to the CSV).",
+        "append one CSV row per point as it finishes (a rerun skips the points already in the CSV with "
+        "the same inputs, its run_key column) and plot speed against frequency (PNG next to the CSV). "
+        "Exits 3 if a point failed, 130 on Ctrl-C (rerun to resume).",
     )
     command.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
     command.add_argument(
