@@ -53,6 +53,7 @@ def test_calibrated_parameters_are_physical(record):
     assert math.isfinite(fitted["shear_modulus_a_pa"]) and 5e3 < fitted["shear_modulus_a_pa"] < 100e3
 
 
+@pytest.mark.slow
 def test_stored_calibration_is_what_the_code_fits_now(record):
     """Guards the stored file against code changes that would move the fit (rerun the script)."""
     fresh = calibration.calibrate()["fitted"]

@@ -75,6 +75,7 @@ def test_vertical_robot_with_all_pads_on_does_not_slide(scenario):
         assert abs(sim.frame_x_m - held_at) < 1e-6  # < 1 um/s of creep: 0.1 % of a stride per cycle
 
 
+@pytest.mark.slow
 def test_robot_crosses_the_gap_without_touching_the_ceiling():
     # 83 mm of travel (the robot's length through the 10 mm section) at about 2 mm a cycle.
     run = simulate("gap-acrylic", frequency=0.625, cycles=46).summary
