@@ -106,6 +106,8 @@ def _cmd_crawl(args) -> int:
     summary = simulate(args.scenario, frequency=args.frequency, cycles=args.cycles, **overrides).summary
     if args.json:
         print(json.dumps(summary))
+    elif summary["fell"]:  # no crawl numbers to print: they are None
+        print(f"{summary['scenario']}: fell at {summary['fell_at_s']:.6g} s")
     else:
         print(
             f"{summary['scenario']} at {summary['frequency_hz']:g} Hz: "
@@ -115,6 +117,9 @@ def _cmd_crawl(args) -> int:
         for key in ("crossed", "touched_ceiling", "slid_back", "max_slip_mm"):
             if key in summary:
                 print(f"{key}: {summary[key]}")
+    if summary["fell"]:  # a run that went wrong never exits 0
+        print(f"error: t={summary['fell_at_s']:.6g} s: {summary['fell_reason']}", file=sys.stderr)
+        return EXIT_FAILED
     return 0
 
 

@@ -69,6 +69,35 @@ SLID_BACK_M = 1e-6
 """A climbing cycle that ends more than this (m) below where it began has slid back: 1 um, the
 creep scale of a held pad (models/README.md), so contact noise is not counted."""
 
+MAX_HEIGHT_M = 1e-3
+"""Largest frame height change (m) from the home pose, along the substrate normal, before the
+robot counts as off the substrate: twice the pads' 0.5 mm contact-detection gap (robot_core.xml
+``pad_contact``). Beyond the gap a pad has no contact, and MuJoCo's adhesion acts only on
+contacts, so nothing can pull the robot back. Margin, measured with the Fig. 9c gait at 0.5
+and 1 Hz over 4 cycles in every scenario: at most 84 um (horizontal-acrylic and gap, the pads'
+springs settling), so a margin of 12. The horizontal-paper robot with its pads off (whose
+bouncing is a contact artefact, ``tests/test_pads_off.py``) reached 0.70 mm."""
+
+MAX_TILT_RAD = 0.04
+"""Largest tilt (rad) of the frame's normal from the substrate normal: at 0.04 rad an outer pad
+centre, 25 mm from the frame centre, is 1 mm off its seat, again twice the contact gap. Margin
+(same runs as :data:`MAX_HEIGHT_M`): at most 0.34 mrad (vertical payload scene), a margin of
+118; the paper robot with its pads off tilted 22 mrad."""
+
+MAX_DROP_M = 0.01
+"""Scenes with gravity in the substrate plane (the wall of the vertical scenes): largest drop
+(m) of the frame along the in-plane gravity below the highest point it has reached before the
+robot counts as fallen. A robot with no adhesion presses nothing on a wall, so it does not leave
+the wall's plane in this model (gravity is parallel to it): it slides down it at about g, and
+only the drop tells. Margin (same runs as :data:`MAX_HEIGHT_M`): the gait's slips
+back reach 0.013 mm (vertical-acrylic) and 0.21 mm (with the 10 g payload), a margin of 48; the
+frame's own recoil from the shuttle, (m_moving / M) times the stroke, is under 0.5 mm. With all
+pads off the robot drops 10 mm in sqrt(2 x 0.01 m / g) = 45 ms."""
+
+SUBSTRATE_HALF_SIZE_M = 0.5
+"""Half-size (m) of every scene's square substrate plane (``substrate`` geom); a frame centre
+beyond it, in the plane, has slid off it."""
+
 INTEGRATORS = {
     name[len("mjINT_") :].lower(): value for name, value in mujoco.mjtIntegrator.__members__.items()
 }
@@ -184,6 +213,7 @@ class Simulator:
         # A view of biasprm[0] of the shuttle: written by _dyn every step (see there).
         self._bias_offset = self.model.actuator_biasprm[self._shuttle_id, :1]
         self._handle = mjcb.register(self.model, dyn=self._dyn)
+        self._frame_body = self.model.body("frame").id
         self.reset()
 
     def _set_contact_options(self, cone, impratio, noslip_iterations) -> None:
@@ -246,6 +276,99 @@ class Simulator:
         self.data.act[self._act : self._act + 4] = self.actuator.material.prestretch
         self._voltages = None  # the next apply() sets every control and pad time constant
         mujoco.mj_forward(self.model, self.data)
+        self._reset_substrate_reference()
+
+    # --- leaving the substrate -----------------------------------------------------------------
+
+    def _reset_substrate_reference(self) -> None:
+        """The substrate's frame and the home pose that :meth:`off_substrate` measures from."""
+        model, data = self.model, self.data
+        # Views made once into this data's pose of the frame (each data.xpos access builds
+        # a new array object): off_substrate runs after every step of a run.
+        self._frame_pose = (data.xpos[self._frame_body], data.xmat[self._frame_body])
+        substrate = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "substrate")
+        if substrate < 0:
+            self._substrate = None
+            return
+        rot = data.geom_xmat[substrate].reshape(3, 3)  # columns: the plane's axes, normal last
+        normal = rot[:, 2]
+        gravity = np.asarray(model.opt.gravity, dtype=float)
+        in_plane = gravity - (gravity @ normal) * normal
+        g_norm = float(np.linalg.norm(in_plane))
+        # "Up the wall": against the in-plane part of gravity, where there is one (vertical
+        # scenes); a horizontal floor has none and no drop to measure.
+        up = -in_plane / g_norm if g_norm > 1e-9 * max(1.0, float(np.linalg.norm(gravity))) else None
+        origin = data.geom_xpos[substrate]
+        home = data.xpos[self._frame_body]
+        # Python floats: numpy calls on 3-vectors would cost more than the arithmetic.
+        self._substrate = tuple(tuple(float(c) for c in v) for v in (origin, rot[:, 0], rot[:, 1], normal))
+        self._up = None if up is None else tuple(float(c) for c in up)
+        self._home_height = float((home - origin) @ normal)
+        self._highest_up = 0.0 if up is None else float(home @ up)
+
+    @property
+    def frame_tilt_rad(self) -> float:
+        """Angle (rad) between the frame's normal and the substrate normal (0 without a substrate)."""
+        if self._substrate is None:
+            return 0.0
+        xmat = self._frame_pose[1].tolist()  # row-major: the frame's normal is entries 2, 5, 8
+        n = self._substrate[3]
+        cosine = xmat[2] * n[0] + xmat[5] * n[1] + xmat[8] * n[2]
+        return math.acos(min(1.0, max(-1.0, cosine)))
+
+    def off_substrate(self) -> str | None:
+        """Why the robot has left the substrate, or None while it has not.
+
+        The one test of leaving the substrate, for every scene (``simulate`` and the gymnasium
+        env both call it): the frame's height along the substrate normal has changed by more
+        than :data:`MAX_HEIGHT_M` since the home pose (lost contact), the frame tilts more than
+        :data:`MAX_TILT_RAD` (flipped), its centre is beyond :data:`SUBSTRATE_HALF_SIZE_M` in
+        the plane (slid off), or, where gravity has a component in the plane (the vertical
+        scenes' wall), it has dropped more than :data:`MAX_DROP_M` below the highest point it
+        reached since :meth:`reset` (fell down the wall). The substrate's plane, normal and
+        the in-plane "up" come from the scene's ``substrate`` geom and gravity.
+
+        Reads the frame's pose from MuJoCo's last kinematics pass, which ``mj_step`` runs at
+        the start of a step: after a step the pose is one timestep old. The highest point is
+        updated on each call, so call it after every step (or at a fixed interval) to follow a
+        climb.
+        """
+        if self._substrate is None:  # a scene without a substrate has nothing to leave
+            return None
+        origin, axis_1, axis_2, normal = self._substrate
+        x, y, z = self._frame_pose[0].tolist()
+        rx, ry, rz = x - origin[0], y - origin[1], z - origin[2]
+        height = rx * normal[0] + ry * normal[1] + rz * normal[2] - self._home_height
+        if abs(height) > MAX_HEIGHT_M:
+            return (
+                f"lost contact: the frame is {height * 1e3:.3g} mm off its home height along the substrate "
+                f"normal (limit {MAX_HEIGHT_M * 1e3:g} mm)"
+            )
+        tilt = self.frame_tilt_rad
+        if tilt > MAX_TILT_RAD:
+            return f"flipped: the frame tilts {tilt:.3g} rad off the substrate normal (max {MAX_TILT_RAD:g})"
+        in_plane = max(
+            abs(rx * axis_1[0] + ry * axis_1[1] + rz * axis_1[2]),
+            abs(rx * axis_2[0] + ry * axis_2[1] + rz * axis_2[2]),
+        )
+        if in_plane > SUBSTRATE_HALF_SIZE_M:
+            return (
+                f"slid off the substrate: the frame centre is {in_plane:.3g} m from its centre "
+                f"(half-size {SUBSTRATE_HALF_SIZE_M:g} m)"
+            )
+        up = self._up
+        if up is not None:
+            level = x * up[0] + y * up[1] + z * up[2]
+            self._highest_up = max(self._highest_up, level)
+            drop = self._highest_up - level
+            if drop > MAX_DROP_M:
+                return (
+                    f"fell: the frame dropped {drop * 1e3:.3g} mm down the wall below the highest point it "
+                    f"reached (limit {MAX_DROP_M * 1e3:g} mm)"
+                )
+        return None
+
+    # --- readings ---------------------------------------------------------------------------
 
     @property
     def frame_x_m(self) -> float:
@@ -424,6 +547,14 @@ def simulate(
         cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began; the
         largest drop below the highest point reached), ``cycles``, ``timestep``,
         ``integrator`` and ``overrides`` (the settings that differ from the defaults).
+
+        ``fell`` (always present): the robot left its substrate, by the one test of
+        :meth:`Simulator.off_substrate`, which runs after every step; the run then stops,
+        ``fell_at_s`` is the simulated time of that step (s; None when it did not fall),
+        ``fell_reason`` the test's sentence (None when it did not fall), and the per-cycle
+        crawl numbers, which would describe a fall, are None: ``speed_mm_s``, ``stride_mm``,
+        ``shuttle_stroke_mm``, ``crossed``, ``slid_back`` and ``max_slip_mm``. The time
+        series then end at the fall.
     """
     for key in overrides:
         if key not in OVERRIDES:
@@ -454,6 +585,7 @@ def simulate(
         touched_ceiling = False
         every = max(1, round(sample_every_s / dt))
         times, xs, us, levels, cycle_x, strokes = [], [], [], [], [sim.frame_x_m], []
+        fell, fell_at_s = None, None  # why and when the robot left the substrate
         for cycle, end in enumerate(cycle_ends):
             lo, hi = math.inf, -math.inf
             for k in range(end - (cycle_ends[cycle - 1] if cycle else 0)):
@@ -467,24 +599,38 @@ def simulate(
                     levels.append(sim.pad_levels)
                     if gap is not None:
                         touched_ceiling = touched_ceiling or gap.touched(sim.data)
+                # Every step: a robot off its substrate (fallen, flipped, slid off) is not
+                # crawling, and simulating its fall any longer is wasted time.
+                fell = sim.off_substrate()
+                if fell is not None:
+                    fell_at_s = float(sim.data.time)
+                    break
             sim.check_warnings()
+            if fell is not None:
+                break
             cycle_x.append(sim.frame_x_m)
             strokes.append(hi - lo)
-        advance = np.diff(cycle_x)[1:]
+        # A fallen robot's per-cycle crawl numbers would describe its fall: None instead.
+        advance = None if fell else np.diff(cycle_x)[1:]
         summary = {
             "scenario": scenario,
             "frequency_hz": frequency,
-            "speed_mm_s": float(np.mean(advance) * frequency * 1e3),
-            "stride_mm": float(np.mean(advance) * 1e3),
-            "shuttle_stroke_mm": float(np.mean(strokes[1:]) * 1e3),
+            "speed_mm_s": None if fell else float(np.mean(advance) * frequency * 1e3),
+            "stride_mm": None if fell else float(np.mean(advance) * 1e3),
+            "shuttle_stroke_mm": None if fell else float(np.mean(strokes[1:]) * 1e3),
+            "fell": fell is not None,
+            "fell_at_s": fell_at_s,
+            "fell_reason": fell,
         }
         if gap is not None:
-            summary["crossed"] = sim.frame_x_m + gap.rear_offset_m > gap.far_edge_m
+            summary["crossed"] = None if fell else sim.frame_x_m + gap.rear_offset_m > gap.far_edge_m
             summary["touched_ceiling"] = touched_ceiling
         if scenario in VERTICAL_SCENARIOS:
-            x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out
-            summary["slid_back"] = bool(np.any(advance < -SLID_BACK_M))
-            summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
+            summary["slid_back"], summary["max_slip_mm"] = None, None
+            if not fell:
+                x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out
+                summary["slid_back"] = bool(np.any(advance < -SLID_BACK_M))
+                summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
         summary |= {
             "cycles": int(cycles),
             "timestep": dt,

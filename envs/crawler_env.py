@@ -22,7 +22,16 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
 from bistable_robot.render import choose_gl_backend
-from bistable_robot.simulator import ACTUATOR_REFERENCE_V, SCENARIOS, Simulator, scene_path
+from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
+    ACTUATOR_REFERENCE_V,
+    MAX_DROP_M,
+    MAX_HEIGHT_M,
+    MAX_TILT_RAD,
+    SCENARIOS,
+    SUBSTRATE_HALF_SIZE_M,
+    Simulator,
+    scene_path,
+)
 
 ACTION_SCALE_V = (ACTUATOR_REFERENCE_V, ACTUATOR_REFERENCE_V, 2500.0, 2500.0)
 
@@ -52,24 +61,10 @@ OBSERVATION_NAMES = (
     "phase_cos",
 )
 
-MAX_HEIGHT_M = 1e-3
-"""Largest frame height change from the home pose (m) before the robot counts as off the
-substrate: twice the pads' 0.5 mm contact-detection gap (robot_core.xml ``pad_contact``).
-Beyond the gap a pad has no contact, and MuJoCo's adhesion acts only on contacts, so nothing
-can pull the robot back. Gait runs stay within 0.1 mm."""
-
-MAX_TILT_RAD = 0.04
-"""Largest tilt of the frame's normal from the substrate normal (rad): at 0.04 rad an outer pad
-centre, 25 mm from the frame centre, is 1 mm off its seat, again twice the contact gap. Gait
-runs tilt below 0.4 mrad (vertical payload scene)."""
-
 MAX_SPEED_M_S = 10.0
 """Speed (m/s) of the frame or the shuttle above which the state counts as diverged: five times
 the fastest shuttle snap measured under the gait (1.8 m/s); it also bounds the observation
 space."""
-
-SUBSTRATE_HALF_SIZE_M = 0.5
-"""Half-size of every scene's substrate plane (m); a frame centre beyond it has left it."""
 
 
 class CrawlerEnv(MujocoEnv):
@@ -109,13 +104,17 @@ class CrawlerEnv(MujocoEnv):
     progress at 0.5 Hz on paper (measured with :class:`~bistable_robot.envs.reference_policy.GaitPolicy`).
 
     **Info** (reset and step): ``reward_progress`` (mm), ``reward_energy``, ``x_position`` (m),
-    ``x_velocity`` (m/s), ``shuttle_u`` (m), ``time_s`` (s), ``diverged``, ``off_substrate``;
-    ``error`` (str) only after a divergence.
+    ``x_velocity`` (m/s), ``shuttle_u`` (m), ``time_s`` (s), ``diverged``, ``off_substrate``,
+    ``off_substrate_reason`` (str, or None while on the substrate); ``error`` (str) only after a
+    divergence.
 
-    **Termination**: the frame's height leaves +-:data:`MAX_HEIGHT_M` of the home pose, it tilts
-    beyond :data:`MAX_TILT_RAD`, or its centre leaves the substrate (``info["off_substrate"]``);
-    on the vertical scenes a robot with no pad adhering falls off the wall this way within
-    about 0.1 s. Or the simulation diverges (a :class:`~bistable_robot.errors.SimulationError`
+    **Termination**: the robot leaves its substrate by the simulator's one test,
+    :meth:`~bistable_robot.simulator.Simulator.off_substrate` (``info["off_substrate"]``, and
+    why in ``info["off_substrate_reason"]``): the frame's height leaves +-:data:`MAX_HEIGHT_M`
+    of the home pose, it tilts beyond :data:`MAX_TILT_RAD`, its centre leaves the substrate, or
+    on a wall it drops :data:`MAX_DROP_M` below its highest point; a climber with no pad
+    adhering slides down the wall at about g and ends this way after about 45 ms. Or the
+    simulation diverges (a :class:`~bistable_robot.errors.SimulationError`
     or a ValueError from the actuator callbacks, a MuJoCo warning, a non-finite state or a
     speed beyond :data:`MAX_SPEED_M_S`), in which case
     ``info["diverged"]`` is True, ``info["error"]`` says why, the observation is the last valid
@@ -268,7 +267,6 @@ class CrawlerEnv(MujocoEnv):
                 for name in ("front", "middle", "rear")
             ]
         )
-        self._home_z = float(self.model.key("home").qpos[self._frame_qpos + 2])
 
     def reset_model(self) -> np.ndarray:
         """Home keyframe including act (Simulator.reset); MujocoEnv.reset has already called
@@ -280,7 +278,7 @@ class CrawlerEnv(MujocoEnv):
         return self._last_obs.copy()
 
     def _get_reset_info(self) -> dict:
-        return self._info(progress=0.0, energy=0.0, diverged=False, off_substrate=False)
+        return self._info(progress=0.0, energy=0.0, diverged=False, off_substrate=None)
 
     def render(self):
         """The frame of ``render_mode``: an (height, width, 3) uint8 image, or an (height, width)
@@ -327,13 +325,13 @@ class CrawlerEnv(MujocoEnv):
         self._n_steps += 1
         energy = -self.energy_cost_weight * float(np.dot(a, a)) * self.dt
         if error is not None:
-            obs, progress, off = self._last_obs.copy(), 0.0, False
+            obs, progress, off = self._last_obs.copy(), 0.0, None
         else:
             progress = (self.sim.frame_x_m - x_before) * 1e3
-            off = self._off_substrate()
+            off = self.sim.off_substrate()
             self._last_obs = obs
             obs = obs.copy()
-        terminated = error is not None or off
+        terminated = error is not None or off is not None
         truncated = (
             self.max_episode_seconds is not None
             and self._n_steps * self.dt >= self.max_episode_seconds * (1.0 - 1e-12)
@@ -367,22 +365,10 @@ class CrawlerEnv(MujocoEnv):
         )
 
     def frame_tilt_rad(self) -> float:
-        """Angle between the frame's normal and the substrate normal z (rad)."""
-        quat = self.data.qpos[self._frame_qpos + 3 : self._frame_qpos + 7]
-        # z-z entry of the rotation matrix of a unit quaternion (w, x, y, z).
-        _w, x, y, _z = quat / np.linalg.norm(quat)
-        return math.acos(min(1.0, max(-1.0, 1.0 - 2.0 * (x * x + y * y))))
+        """Angle between the frame's normal and the substrate normal (rad)."""
+        return self.sim.frame_tilt_rad
 
-    def _off_substrate(self) -> bool:
-        p = self._frame_qpos
-        x, y, z = self.data.qpos[p : p + 3]
-        return bool(
-            abs(z - self._home_z) > MAX_HEIGHT_M
-            or self.frame_tilt_rad() > MAX_TILT_RAD
-            or max(abs(x), abs(y)) > SUBSTRATE_HALF_SIZE_M
-        )
-
-    def _info(self, *, progress: float, energy: float, diverged: bool, off_substrate: bool) -> dict:
+    def _info(self, *, progress: float, energy: float, diverged: bool, off_substrate: str | None) -> dict:
         return {
             "reward_progress": float(progress),
             "reward_energy": float(energy),
@@ -391,7 +377,8 @@ class CrawlerEnv(MujocoEnv):
             "shuttle_u": float(self.data.qpos[self._shuttle_qpos]),
             "time_s": float(self.data.time),
             "diverged": bool(diverged),
-            "off_substrate": bool(off_substrate),
+            "off_substrate": off_substrate is not None,
+            "off_substrate_reason": off_substrate,
         }
 
     # --- lifetime -------------------------------------------------------------------------------
