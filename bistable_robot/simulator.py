@@ -89,10 +89,20 @@ MAX_DROP_M = 0.01
 (m) of the frame along the in-plane gravity below the highest point it has reached before the
 robot counts as fallen. A robot with no adhesion presses nothing on a wall, so it does not leave
 the wall's plane in this model (gravity is parallel to it): it slides down it at about g, and
-only the drop tells. Margin (same runs as :data:`MAX_HEIGHT_M`): the gait's slips
-back reach 0.013 mm (vertical-acrylic) and 0.21 mm (with the 10 g payload), a margin of 48; the
-frame's own recoil from the shuttle, (m_moving / M) times the stroke, is under 0.5 mm. With all
-pads off the robot drops 10 mm in sqrt(2 x 0.01 m / g) = 45 ms."""
+only the drop tells. Margin (same runs as :data:`MAX_HEIGHT_M`), the drop below the sinking
+highest point (:data:`SLIP_SPEED_M_S`): at most 0.10 mm (vertical payload scene; 0.21 mm without
+the sinking), a margin of 98; the frame's own recoil from the shuttle, (m_moving / M) times the
+stroke, is under 0.5 mm. The paper's simultaneous gait (``actuator_delay_s=0``), which slides
+back, drops at most 4.0 mm in one slip (vertical-acrylic, 0.1 Hz, 3 cycles; 3.0 mm at 0.5 Hz,
+1.1 mm at 1 Hz), a margin of 2.5. With all pads off the robot drops 10 mm in
+sqrt(2 x 0.01 m / g) = 45 ms (46 ms with the sinking of :data:`SLIP_SPEED_M_S`)."""
+
+SLIP_SPEED_M_S = 0.01
+"""The highest point that :data:`MAX_DROP_M` counts from sinks at this speed (m/s), so a climber
+that slides back steadily (a gait that loses, such as ``actuator_delay_s=0``: about -1 mm/s,
+slips of 2.7-3.2 mm per cycle in ``docs/crawl_report.md``) is reported as crawling backward
+(``slid_back``), however long the run, and only a faster descent is a fall: 10 mm/s, three times
+the fastest crawl of the model or the paper (3.4 mm/s), reached by a free fall within 1 ms."""
 
 SUBSTRATE_HALF_SIZE_M = 0.5
 """Half-size (m) of every scene's square substrate plane (``substrate`` geom); a frame centre
@@ -305,6 +315,7 @@ class Simulator:
         self._up = None if up is None else tuple(float(c) for c in up)
         self._home_height = float((home - origin) @ normal)
         self._highest_up = 0.0 if up is None else float(home @ up)
+        self._highest_time_s = float(data.time)
 
     @property
     def frame_tilt_rad(self) -> float:
@@ -325,7 +336,8 @@ class Simulator:
         :data:`MAX_TILT_RAD` (flipped), its centre is beyond :data:`SUBSTRATE_HALF_SIZE_M` in
         the plane (slid off), or, where gravity has a component in the plane (the vertical
         scenes' wall), it has dropped more than :data:`MAX_DROP_M` below the highest point it
-        reached since :meth:`reset` (fell down the wall). The substrate's plane, normal and
+        reached since :meth:`reset`, that point sinking at :data:`SLIP_SPEED_M_S` (fell down the
+        wall, faster than any gait slides back). The substrate's plane, normal and
         the in-plane "up" come from the scene's ``substrate`` geom and gravity.
 
         Reads the frame's pose from MuJoCo's last kinematics pass, which ``mj_step`` runs at
@@ -359,12 +371,14 @@ class Simulator:
         up = self._up
         if up is not None:
             level = x * up[0] + y * up[1] + z * up[2]
-            self._highest_up = max(self._highest_up, level)
+            now = self.data.time
+            sunk = self._highest_up - SLIP_SPEED_M_S * max(0.0, now - self._highest_time_s)
+            self._highest_up, self._highest_time_s = max(sunk, level), now
             drop = self._highest_up - level
             if drop > MAX_DROP_M:
                 return (
                     f"fell: the frame dropped {drop * 1e3:.3g} mm down the wall below the highest point it "
-                    f"reached (limit {MAX_DROP_M * 1e3:g} mm)"
+                    f"reached (limit {MAX_DROP_M * 1e3:g} mm; that point sinks {SLIP_SPEED_M_S * 1e3:g} mm/s)"
                 )
         return None
 

@@ -14,6 +14,7 @@ from bistable_robot.simulator import (
     MAX_DROP_M,
     MAX_HEIGHT_M,
     MAX_TILT_RAD,
+    SLIP_SPEED_M_S,
     SUBSTRATE_HALF_SIZE_M,
     Simulator,
     scene_path,
@@ -24,15 +25,17 @@ G = 9.81  # m/s^2, the scenes' gravity
 
 
 def free_fall_time_s(drop_m: float) -> float:
-    """Time (s) to slide ``drop_m`` down the wall from rest.
+    """Time (s) for a robot sliding down the wall from rest to drop ``drop_m`` below a highest
+    point that sinks at SLIP_SPEED_M_S: g t^2 / 2 - v t = drop.
 
     With every pad off nothing presses the robot on the wall (gravity lies in its plane), so
     the pads' normal force and with it their friction mu * N are zero: the centre of mass
     slides at g. The shuttle stays centred relative to the frame (both sectors are off for the
     gait's actuator delay, 63 ms, longer than the fall), so the frame falls with the centre of
-    mass: drop = g t^2 / 2.
+    mass.
     """
-    return math.sqrt(2.0 * drop_m / G)
+    v = SLIP_SPEED_M_S
+    return (v + math.sqrt(v * v + 2.0 * G * drop_m)) / G
 
 
 def test_vertical_robot_with_its_pads_off_falls_at_the_free_fall_time():
@@ -42,7 +45,7 @@ def test_vertical_robot_with_its_pads_off_falls_at_the_free_fall_time():
     # The test reads the pose of MuJoCo's last kinematics pass, one step old, and runs after
     # each step: it trips at the first step ending more than one step after the threshold
     # time, so within [t + dt, t + 2 dt]; 1e-5 s allows for the sub-um settling of the pads
-    # on the wall at the start (measured t + 1.39 dt).
+    # on the wall at the start.
     t_fall, dt = free_fall_time_s(MAX_DROP_M), s["timestep"]
     assert t_fall + dt - 1e-5 <= s["fell_at_s"] <= t_fall + 2 * dt + 1e-5
     for key in ("speed_mm_s", "stride_mm", "shuttle_stroke_mm", "slid_back", "max_slip_mm"):
@@ -113,6 +116,18 @@ def test_a_drop_counts_from_the_highest_point_reached():
         assert sim.off_substrate() is None
 
 
+def test_a_slow_slide_down_the_wall_is_not_a_fall_but_a_fast_one_is():
+    with Simulator("vertical-acrylic") as sim:
+        for seconds, fell in ((10.0, False), (0.1, True)):
+            sim.reset()
+            sim.data.time = seconds  # 20 mm down in 10 s (2 mm/s) or in 0.1 s (200 mm/s)
+            sim.data.qpos[0] = -0.02
+            mujoco.mj_forward(sim.model, sim.data)
+            # The highest point (home) sank 0.1 m or 1 mm by then: drop 0 or 19 mm.
+            assert SLIP_SPEED_M_S * 10.0 > 0.02 + MAX_DROP_M and SLIP_SPEED_M_S * 0.1 < 0.02 - MAX_DROP_M
+            assert (sim.off_substrate() is not None) is fell, seconds
+
+
 def test_env_terminates_on_a_fall_and_says_why():
     env = CrawlerEnv("vertical-acrylic", control_period_s=0.01, max_episode_seconds=1.0)
     try:
@@ -125,7 +140,7 @@ def test_env_terminates_on_a_fall_and_says_why():
         env.close()
     assert terminated and not truncated and not info["diverged"]
     assert info["off_substrate"] and info["off_substrate_reason"].startswith("fell:")
-    # The first control step (10 ms) after the free-fall time of MAX_DROP_M (45.2 ms).
+    # The first control step (10 ms) after the free-fall time of MAX_DROP_M (46.2 ms).
     assert info["time_s"] == pytest.approx(math.ceil(free_fall_time_s(MAX_DROP_M) / 0.01) * 0.01, abs=1e-9)
 
 
