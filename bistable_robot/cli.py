@@ -118,7 +118,9 @@ def _cmd_crawl(args) -> int:
             if key in summary:
                 print(f"{key}: {summary[key]}")
     if summary["fell"]:  # a run that went wrong never exits 0
-        print(f"error: t={summary['fell_at_s']:.6g} s: {summary['fell_reason']}", file=sys.stderr)
+        settings = f"timestep {summary['timestep']:g} s, integrator {summary['integrator']}"
+        message = f"error: t={summary['fell_at_s']:.6g} s: {summary['fell_reason']} ({settings})"
+        print(message, file=sys.stderr)
         return EXIT_FAILED
     return 0
 

@@ -344,6 +344,10 @@ class Simulator:
         the start of a step: after a step the pose is one timestep old. The highest point is
         updated on each call, so call it after every step (or at a fixed interval) to follow a
         climb.
+
+        Raises:
+            SimulationError: The frame has sunk more than :data:`MAX_HEIGHT_M` into the
+                substrate: no physical state gets there, only a step that blew up the contacts.
         """
         if self._substrate is None:  # a scene without a substrate has nothing to leave
             return None
@@ -351,10 +355,15 @@ class Simulator:
         x, y, z = self._frame_pose[0].tolist()
         rx, ry, rz = x - origin[0], y - origin[1], z - origin[2]
         height = rx * normal[0] + ry * normal[1] + rz * normal[2] - self._home_height
-        if abs(height) > MAX_HEIGHT_M:
+        if height > MAX_HEIGHT_M:
             return (
-                f"lost contact: the frame is {height * 1e3:.3g} mm off its home height along the substrate "
-                f"normal (limit {MAX_HEIGHT_M * 1e3:g} mm)"
+                f"lost contact: the frame is {height * 1e3:.3g} mm above its home height along the "
+                f"substrate normal (limit {MAX_HEIGHT_M * 1e3:g} mm)"
+            )
+        if height < -MAX_HEIGHT_M:  # no physical state gets there: the contacts gave way
+            raise SimulationError(
+                f"t={self.data.time:.6g} s: the frame sank {-height * 1e3:.3g} mm into the substrate "
+                f"(limit {MAX_HEIGHT_M * 1e3:g} mm): the contacts failed ({self.settings_text()})"
             )
         tilt = self.frame_tilt_rad
         if tilt > MAX_TILT_RAD:

@@ -305,7 +305,7 @@ class CrawlerEnv(MujocoEnv):
         a = np.clip(raw.reshape(4), 0.0, 1.0)
         voltages = Voltages(*(float(v) * scale for v, scale in zip(a, ACTION_SCALE_V, strict=True)))
         x_before = self.sim.frame_x_m
-        error = None
+        error, off = None, None
         try:
             # One mj_step call for the whole control period (ctrl is held); Simulator.step
             # turns a reset by MuJoCo itself, a non-finite state or a failing actuator law
@@ -320,6 +320,7 @@ class CrawlerEnv(MujocoEnv):
                 raise SimulationError(
                     f"t={self.data.time:.6g} s: speed {speed:.3g} m/s beyond {MAX_SPEED_M_S:g} m/s"
                 )
+            off = self.sim.off_substrate()  # a frame sunk into the substrate raises: diverged
         except SimulationError as exc:
             error = f"{type(exc).__name__}: {exc}"
         self._n_steps += 1
@@ -328,7 +329,6 @@ class CrawlerEnv(MujocoEnv):
             obs, progress, off = self._last_obs.copy(), 0.0, None
         else:
             progress = (self.sim.frame_x_m - x_before) * 1e3
-            off = self.sim.off_substrate()
             self._last_obs = obs
             obs = obs.copy()
         terminated = error is not None or off is not None

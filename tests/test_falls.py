@@ -9,6 +9,7 @@ import pytest
 from bistable_robot.envs.crawler_env import CrawlerEnv
 
 from bistable_robot import cli, mjcb
+from bistable_robot.errors import SimulationError
 from bistable_robot.scenes import SCENARIOS, VERTICAL_SCENARIOS
 from bistable_robot.simulator import (
     MAX_DROP_M,
@@ -91,6 +92,9 @@ def test_each_way_of_leaving_a_horizontal_substrate_is_named():
         # Just inside and just outside each limit (0.9 and 1.1 times it).
         assert _moved(sim, lambda q: q.__setitem__(2, q[2] + 0.9 * MAX_HEIGHT_M)) is None
         assert _moved(sim, lambda q: q.__setitem__(2, q[2] + 1.1 * MAX_HEIGHT_M)).startswith("lost contact")
+        assert _moved(sim, lambda q: q.__setitem__(2, q[2] - 0.9 * MAX_HEIGHT_M)) is None
+        with pytest.raises(SimulationError, match=r"t=0 s: the frame sank 1.1 mm into the substrate"):
+            _moved(sim, lambda q: q.__setitem__(2, q[2] - 1.1 * MAX_HEIGHT_M))  # no physical state
         assert _moved(sim, _tilted(0.9 * MAX_TILT_RAD)) is None
         assert _moved(sim, _tilted(1.1 * MAX_TILT_RAD)).startswith("flipped")
         assert _moved(sim, _tilted(math.pi)).startswith("flipped")  # upside down
@@ -152,3 +156,4 @@ def test_crawl_cli_exits_3_with_one_line_when_the_robot_fell(capsys):
     summary = json.loads(out)
     assert summary["fell"] is True and summary["speed_mm_s"] is None
     assert err.strip().count("\n") == 0 and "fell" in err and f"{summary['fell_at_s']:.6g}" in err
+    assert "timestep 0.00025 s" in err
