@@ -48,10 +48,16 @@ PAYLOAD_FREQUENCY_HZ = 0.5
 
 
 def _crawl(scenario: str, frequency: float, cycles: int | None = None) -> dict:
+    from bistable_robot.errors import SimulationError
     from bistable_robot.simulator import simulate
 
     cycles = cycles or (3 if frequency < 0.5 else 4)
-    return simulate(scenario, frequency=frequency, cycles=cycles).summary
+    summary = simulate(scenario, frequency=frequency, cycles=cycles).summary
+    if summary["fell"]:  # no speed to compare: the table must not go on without it
+        raise SimulationError(
+            f"{scenario} at {frequency:g} Hz: {summary['fell_reason']} at t={summary['fell_at_s']:.6g} s"
+        )
+    return summary
 
 
 def _drag(bias_m: float) -> dict:
