@@ -30,6 +30,7 @@ reports a warning.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 from collections.abc import Callable
@@ -571,11 +572,25 @@ def _checked_controller(controller: Callable) -> Callable[[float, Simulator], Vo
     return checked
 
 
+class _NoProgress(contextlib.AbstractContextManager):
+    """What :func:`_progress_bar` gives when disabled: no tqdm at all, because even a disabled
+    tqdm makes a multiprocessing lock, whose semaphore a terminated sweep worker would leave to
+    the resource tracker's warning."""
+
+    def __exit__(self, *exc_info) -> None:
+        return None
+
+    def update(self, _n: float) -> None:
+        pass
+
+
 def _progress_bar(enabled: bool, total_s: float):
     """A tqdm bar over simulated seconds on stderr, or a bar that does nothing."""
+    if not enabled:
+        return _NoProgress()
     from tqdm import tqdm
 
-    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulated", disable=not enabled, leave=False)
+    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulated", leave=False)
 
 
 @dataclass(frozen=True)
