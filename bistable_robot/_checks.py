@@ -71,11 +71,25 @@ def require_in_range(
         number = require_finite(name, value)
     except ValueError as error:
         raise ValueError(f"{error}, in {allowed}") from None
-    above_low = number >= low if low_inclusive else number > low
-    below_high = number <= high if high_inclusive else number < high
-    if not (above_low and below_high):
-        raise ValueError(f"{name}={value!r} is outside {allowed}")
+
+    def inside(x: float) -> bool:
+        return (x >= low if low_inclusive else x > low) and (x <= high if high_inclusive else x < high)
+
+    if not inside(number):
+        raise ValueError(f"{name}={value!r} is outside {allowed}{_unit_slip(name, number, inside)}")
     return number
+
+
+_UNIT_SLIPS = (("_m", 1e-3, "mm"), ("_v", 1e3, "kV"), ("_s", 1e-3, "ms"), ("_kg", 1e-3, "g"))
+"""Suffix of an SI name, the factor from the unit people type by mistake, and that unit."""
+
+
+def _unit_slip(name: str, number: float, inside) -> str:
+    """``"; did you mean 4e-3 (4 mm)?"`` where the value fits once read in the usual unit."""
+    for suffix, factor, unit in _UNIT_SLIPS:
+        if name.endswith(suffix) and number != 0.0 and inside(number * factor):
+            return f"; did you mean {number * factor:g} ({number:g} {unit})?"
+    return ""
 
 
 def require_finite_array(name: str, values) -> np.ndarray:

@@ -232,6 +232,21 @@ def load() -> dict:
     return json.loads(text)
 
 
+FITTED_FIELDS = {
+    "electrode_width_m": "actuator.electrode_width_m",
+    "shear_modulus_a_pa": "membrane.shear_modulus_a_pa",
+    "ea_force_at_reference_n": "pads.ea_force_at_reference_n",
+    "paper_friction_coefficient": "substrates.paper_friction_coefficient",
+    "link_width_m": "mechanism.link_width_m",
+}
+"""Key of each fitted value in ``calibration.json`` -> the design field it sets."""
+
+
+def calibrated_changes() -> dict[str, float]:
+    """``{design path: fitted value}`` of the stored calibration."""
+    return {FITTED_FIELDS[key]: value for key, value in load()["fitted"].items()}
+
+
 def calibrated_elastomer() -> Elastomer:
     """The elastomer with its calibrated network-A modulus."""
     return _model(load()["fitted"])["material"]
