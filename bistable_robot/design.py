@@ -4,7 +4,7 @@ A :class:`RobotDesign` is a frozen tree of the physics modules' own parameter cl
 mechanism's :class:`~bistable_robot.mechanism.MechanismParams`, the membrane's
 :class:`~bistable_robot.elastomer.Elastomer`, the actuator's
 :class:`~bistable_robot.dea.DEAGeometry`, the pads' :class:`~bistable_robot.pad.PadParams`)
-plus the few groups that only the assembled robot has (:class:`Assembly`, :class:`Drive`,
+plus the few groups that only the assembled robot has (:class:`Assembly`,
 :class:`Substrates`, :class:`Bodies`, :class:`Scene`). Each class validates its own fields on
 construction, so a design that exists is a valid one. The simulator builds its MuJoCo model
 and its actuator law from one design (:mod:`bistable_robot.model_builder`,
@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from bistable_robot._checks import require_bool, require_in_range, require_positive
+from bistable_robot.bidea import BiDEA
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.mechanism import MechanismParams
@@ -70,22 +71,6 @@ class Assembly:
         if self.bonded_state not in BONDED_STATES:
             raise ValueError(f"bonded_state={self.bonded_state!r} is unknown; allowed: {list(BONDED_STATES)}")
         object.__setattr__(self, "axial_stretch", require_bool("axial_stretch", self.axial_stretch))
-
-
-@dataclass(frozen=True)
-class Drive:
-    """The high-voltage supply of the two sectors.
-
-    Attributes:
-        max_sector_voltage_v: Highest sector voltage (V): the drive's rating and the
-            simulator's control 1. The calibrated I-DEA pulls in at 5.5 kV; the paper never
-            went past 4 kV.
-    """
-
-    max_sector_voltage_v: float = field(default=4000.0, metadata=source("paper, Sec. III (4 kV drive)"))
-
-    def __post_init__(self):
-        require_in_range("max_sector_voltage_v", self.max_sector_voltage_v, 0.0, 20e3, low_inclusive=False)
 
 
 @dataclass(frozen=True)
@@ -169,7 +154,6 @@ class RobotDesign:
         actuator: The membrane's in-plane geometry (frame, shuttle, electrode width; the
             I-DEA's shuttle offset at bonding).
         assembly: Bonded state and link model.
-        drive: The sectors' supply.
         pads: The electroadhesive pads: geometry, EA force law, engage and release lag.
         substrates: Friction coefficient per substrate.
         bodies: Masses of the robot, its shuttle (the frame gets the rest).
@@ -180,7 +164,6 @@ class RobotDesign:
     membrane: Elastomer = field(default_factory=Elastomer)
     actuator: DEAGeometry = field(default_factory=DEAGeometry)
     assembly: Assembly = field(default_factory=Assembly)
-    drive: Drive = field(default_factory=Drive)
     pads: PadParams = field(default_factory=PadParams)
     substrates: Substrates = field(default_factory=Substrates)
     bodies: Bodies = field(default_factory=Bodies)
@@ -193,6 +176,20 @@ class RobotDesign:
                     f"{f.name}={getattr(self, f.name)!r} must be a {_group_types()[f.name].__name__}"
                 )
         self.bodies.frame_mass_kg(self.pads.mass_kg)  # a frame with some mass left
+
+    # --- the physics objects it makes -------------------------------------------------------
+
+    def bidea(self, *, lookup_points: int = 100, lookup_interpolation: str = "cubic") -> BiDEA:
+        """The Bi-DEA: this design's membrane on its mechanism, bonded as its assembly says."""
+        return BiDEA(
+            self.mechanism,
+            self.membrane,
+            self.actuator,
+            bonded_state=self.assembly.bonded_state,
+            axial_stretch=self.assembly.axial_stretch,
+            lookup_points=lookup_points,
+            lookup_interpolation=lookup_interpolation,
+        )
 
     # --- names ------------------------------------------------------------------------------
 

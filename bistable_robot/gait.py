@@ -22,14 +22,11 @@ simulator passes its state so that feedback controllers fit the same slot.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from bistable_robot._checks import require_bool, require_in_range, require_non_negative
 from bistable_robot.pad import PadParams
-
-DEFAULT_ACTUATOR_DELAY_S = PadParams.engage_time_s
-"""The gait's default delay of the sectors behind the pads (s): the pads' engage time constant."""
 
 MAX_ACTUATOR_VOLTAGE_V = 4000.0
 """Highest sector voltage (V): the paper's drive level, and the simulator's control 1. The
@@ -67,7 +64,8 @@ class Gait:
             backward (the membrane snaps the shuttle within milliseconds, before a pad
             switched at the same instant has engaged, so each snap drags the robot the wrong
             way). ``actuator_delay_s=0`` runs the paper's gait as drawn. ``None`` (the
-            default) stands for the engage time constant and is replaced by it.
+            default) stands for the run's pad engage time (``default_delay_s``) and is
+            replaced by it.
     """
 
     frequency_hz: float
@@ -76,13 +74,19 @@ class Gait:
     phase_split: float = 0.5
     reverse: bool = False
     actuator_delay_s: float | None = None
+    default_delay_s: float = field(
+        default=PadParams.engage_time_s, repr=False, compare=False, metadata={"derived": True}
+    )
+    """What ``actuator_delay_s=None`` stands for (s): the run's own pad engage time, set by the
+    run (:func:`bistable_robot.scenes.run_inputs`), not a setting of its own."""
 
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
         object.__setattr__(self, "reverse", require_bool("reverse", self.reverse))
         defaulted = self.actuator_delay_s is None
         if defaulted:
-            object.__setattr__(self, "actuator_delay_s", DEFAULT_ACTUATOR_DELAY_S)
+            delay = require_non_negative("default_delay_s", self.default_delay_s)
+            object.__setattr__(self, "actuator_delay_s", delay)
         require_in_range("actuator_voltage_v", self.actuator_voltage_v, 0.0, MAX_ACTUATOR_VOLTAGE_V)
         require_in_range("pad_voltage_v", self.pad_voltage_v, 0.0, PadParams.max_voltage_v)
         require_in_range("phase_split", self.phase_split, 0.0, 1.0, low_inclusive=False, high_inclusive=False)

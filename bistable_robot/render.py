@@ -213,6 +213,7 @@ def render_video(
     camera: str | None = None,
     fast: bool = False,
     progress: bool = True,
+    design=None,
     **simulator_overrides,
 ) -> dict:
     """Run the default :class:`~bistable_robot.gait.Gait` on a Simulator and write an MP4 of it.
@@ -235,9 +236,10 @@ def render_video(
         fast: Turn off shadows and reflections: about 5-7 times faster under software GL
             (OSMesa, 320x240: 7 ms a frame instead of 47 ms), and no washed-out floor.
         progress: Show a tqdm progress bar (on stderr).
-        **simulator_overrides: :data:`bistable_robot.scenes.OVERRIDES`, as for
+        design: The robot; default the calibrated design.
+        **simulator_overrides: Design, settings and gait fields, as for
             :func:`~bistable_robot.simulator.simulate` (``bias_m``, ``timestep``, the gait's
-            ``reverse``, ...).
+            ``reverse``, ...), checked by :func:`bistable_robot.scenes.run_inputs`.
 
     Returns:
         ``frames``, ``width``, ``height``, ``fps``, ``seconds`` (of video), ``camera``, ``fast``,
@@ -272,23 +274,17 @@ def render_video(
     import mujoco
     from tqdm import tqdm
 
-    from bistable_robot.gait import Gait
-    from bistable_robot.scenes import GAIT_OVERRIDES, OVERRIDES, SIMULATOR_OVERRIDES, unknown_name
+    from bistable_robot.scenes import run_inputs
     from bistable_robot.simulator import Simulator
 
-    for key in simulator_overrides:
-        if key not in OVERRIDES:
-            raise unknown_name("override", key, OVERRIDES)
-    gait = Gait(
-        frequency_hz=frequency, **{k: v for k, v in simulator_overrides.items() if k in GAIT_OVERRIDES}
-    )
+    inputs = run_inputs(scenario, frequency=frequency, design=design, overrides=simulator_overrides)
+    gait = inputs.gait
     ensure_ffmpeg()
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     font = _font(max(8, height // 24))
-    sim_args = {k: v for k, v in simulator_overrides.items() if k in SIMULATOR_OVERRIDES}
     draw_s = 0.0
-    with Simulator(scenario, **sim_args) as sim:
+    with Simulator(scenario, design=inputs.design, settings=inputs.settings) as sim:
         model, data = sim.model, sim.data
         camera = camera or SCENARIO_CAMERAS.get(scenario, DEFAULT_CAMERA)
         names = [model.camera(i).name for i in range(model.ncam)]

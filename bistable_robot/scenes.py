@@ -1,15 +1,29 @@
-"""Scenario names, their scene files and the settings a run accepts; no MuJoCo import.
+"""Scenario names, their scene files, the numerical settings, and the one check of a run's
+inputs; no MuJoCo import.
 
 Kept apart from :mod:`bistable_robot.simulator` so that the CLI can list scenarios and
 overrides without importing MuJoCo, which must not happen before the renderer has chosen its
 GL backend (FIELD_NOTES 3.10).
+
+A run's inputs are a scenario, a gait frequency, a :class:`~bistable_robot.design.RobotDesign`
+and overrides. An override's name is a design field (a dotted path or a unique leaf name, see
+:meth:`RobotDesign.resolve`), a :class:`SimSettings` field or a :class:`~bistable_robot.gait.Gait`
+field: all derived from the dataclasses, so no list of names is kept by hand. :func:`run_inputs`
+is the one check: ``simulate``, the sweep, the renderer and the env call it.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
+import xml.etree.ElementTree as ElementTree
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
 
+from bistable_robot._checks import require_in_range
+from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.gait import Gait
 
 SCENARIOS = {
@@ -30,31 +44,170 @@ BENCHES = {
 """Test benches of Figs. 4b-6 (frame welded): the mechanism dragged by a servo, and the
 actuator free or blocked. The Simulator accepts them; ``simulate`` does not (they do not crawl)."""
 
-SIMULATOR_OVERRIDES = (
-    "bias_m",
-    "pad_engage_time_s",
-    "pad_release_time_s",
-    "timestep",
-    "integrator",
-    "cone",
-    "impratio",
-    "noslip_iterations",
-    "lookup_points",
-    "lookup_interpolation",
-    "fidelity",
-)
-
 FIDELITIES = ("full", "axis")
 """``full``: the frame free in 3-D on its pads. ``axis``: the frame confined to its crawl axis
 (one slide joint instead of the free joint; the pads keep their own vertical slides, so each
 still loads the substrate on its own), for sweeps that need only the speed."""
-GAIT_OVERRIDES = tuple(f.name for f in dataclasses.fields(Gait) if f.name != "frequency_hz")
-OVERRIDES = SIMULATOR_OVERRIDES + GAIT_OVERRIDES
-"""Keyword overrides ``simulate`` accepts: the simulator's settings and the gait's fields."""
+
+INTEGRATORS = {"euler": 0, "rk4": 1, "implicit": 2, "implicitfast": 3}
+"""MuJoCo's integrators by lower-case name (``mujoco.mjtIntegrator`` values; tested equal)."""
+
+CONES = ("pyramidal", "elliptic")
+LOOKUP_INTERPOLATIONS = ("cubic", "linear")
+MIN_STEPS_PER_CYCLE = 100
+"""A gait cycle must span at least this many timesteps."""
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The numerical settings of a run, apart from the physics (:class:`RobotDesign`).
+
+    Attributes:
+        timestep: Physics timestep (s), in (0, 0.01]; None: the scene's (0.25 ms).
+        integrator: A name of :data:`INTEGRATORS`; None: the scene's (implicitfast).
+        cone: ``"pyramidal"`` or ``"elliptic"``; None: the scene's (elliptic).
+        impratio: Frictional-to-normal impedance ratio, >= 1; None: the scene's (10).
+        noslip_iterations: Integer >= 0; None: the scene's (3).
+        lookup_points: Nodes of the links' force table, integer >= 10.
+        lookup_interpolation: ``"cubic"`` or ``"linear"`` between the table's nodes.
+        fidelity: A name of :data:`FIDELITIES`.
+    """
+
+    timestep: float | None = None
+    integrator: str | None = None
+    cone: str | None = None
+    impratio: float | None = None
+    noslip_iterations: int | None = None
+    lookup_points: int = 100
+    lookup_interpolation: str = "cubic"
+    fidelity: str = "full"
+
+    def __post_init__(self):
+        if self.timestep is not None:
+            require_in_range("timestep", self.timestep, 0.0, 0.01, low_inclusive=False)
+        if self.integrator is not None:
+            if str(self.integrator).lower() not in INTEGRATORS:
+                raise unknown_name("integrator", self.integrator, INTEGRATORS)
+            object.__setattr__(self, "integrator", str(self.integrator).lower())
+        for name, allowed in (
+            ("cone", CONES),
+            ("lookup_interpolation", LOOKUP_INTERPOLATIONS),
+            ("fidelity", FIDELITIES),
+        ):
+            value = getattr(self, name)
+            if value is not None and value not in allowed:
+                raise unknown_name(name, value, allowed)
+        if self.impratio is not None:
+            require_in_range("impratio", self.impratio, 1.0, math.inf)
+        for name, low in (("noslip_iterations", 0), ("lookup_points", 10)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float) or int(value) != value:
+                raise ValueError(f"{name}={value!r} must be an integer >= {low}")
+            if value < low:
+                raise ValueError(f"{name}={value!r} must be an integer >= {low}")
+            object.__setattr__(self, name, int(value))
+
+
+SETTING_NAMES = tuple(f.name for f in dataclasses.fields(SimSettings))
+GAIT_NAMES = tuple(
+    f.name for f in dataclasses.fields(Gait) if f.name != "frequency_hz" and not f.metadata.get("derived")
+)
+
+
+def override_names() -> tuple[str, ...]:
+    """Every override a run accepts: the design's paths, the settings and the gait's fields."""
+    return (*RobotDesign.paths(), *SETTING_NAMES, *GAIT_NAMES)
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """A run's inputs once checked: the design, the settings and the gait (None for a bench)."""
+
+    design: RobotDesign
+    settings: SimSettings
+    gait: Gait | None
+
+
+def run_inputs(
+    scenario: str,
+    *,
+    frequency: float | None = None,
+    design: RobotDesign | None = None,
+    settings: SimSettings | None = None,
+    overrides: Mapping[str, object] | None = None,
+    gait: bool = True,
+) -> RunInputs:
+    """Check every input of a run before anything runs, and sort the overrides.
+
+    Args:
+        scenario: A name of :data:`SCENARIOS` (or of :data:`BENCHES` with ``gait=False``).
+        frequency: Gait frequency (Hz); required with ``gait``.
+        design: The robot; default :func:`~bistable_robot.design.calibrated_design`.
+        settings: The numerical settings the overrides start from; default :class:`SimSettings`.
+        overrides: Design fields (dotted or unique leaf names), :class:`SimSettings` fields and
+            (with ``gait``) :class:`Gait` fields, each name at most once.
+        gait: Whether the run has a gait (a crawl) or not (a bench, or a controller's run).
+
+    Returns:
+        :class:`RunInputs`. The gait's default actuator delay is the design's pad engage time.
+
+    Raises:
+        ValueError: One line naming the bad input: an unknown scenario or name (with the
+            nearest), a value out of range, or a frequency whose cycle is shorter than
+            :data:`MIN_STEPS_PER_CYCLE` timesteps.
+    """
+    allowed = SCENARIOS if gait else SCENARIOS | BENCHES
+    if scenario not in allowed:
+        raise unknown_name("scenario", scenario, allowed)
+    if design is not None and not isinstance(design, RobotDesign):
+        raise ValueError(f"design={design!r} must be a RobotDesign (bistable_robot.design)")
+    if settings is not None and not isinstance(settings, SimSettings):
+        raise ValueError(f"settings={settings!r} must be a SimSettings (bistable_robot.scenes)")
+    base_settings, changes, settings, gait_fields = settings, {}, {}, {}
+    for name, value in (overrides or {}).items():
+        if name in SETTING_NAMES:
+            settings[name] = value
+        elif name in GAIT_NAMES and gait:
+            gait_fields[name] = value
+        elif name in GAIT_NAMES:
+            raise ValueError(f"gait field {name}={value!r} cannot be set for a run without the gait")
+        else:
+            try:
+                path = RobotDesign.resolve(name)
+            except ValueError:
+                raise unknown_name("override", name, [*override_names(), *_leaf_names()]) from None
+            if path in changes:
+                raise ValueError(f"design field {path} is given twice ({name!r})")
+            changes[path] = value
+    design = (calibrated_design() if design is None else design).replace(changes)
+    settings = dataclasses.replace(SimSettings() if base_settings is None else base_settings, **settings)
+    if not gait:
+        return RunInputs(design, settings, None)
+    run_gait = Gait(frequency_hz=frequency, default_delay_s=design.pads.engage_time_s, **gait_fields)
+    dt = settings.timestep or scene_timestep(scenario)
+    if run_gait.period_s < MIN_STEPS_PER_CYCLE * dt:
+        raise ValueError(
+            f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
+            f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
+        )
+    return RunInputs(design, settings, run_gait)
+
+
+def _leaf_names() -> list[str]:
+    return [p.rsplit(".", 1)[1] for p in RobotDesign.paths()]
+
+
+def scene_timestep(scenario: str) -> float:
+    """The timestep (s) the scene file of ``scenario`` declares (its ``<option timestep>``)."""
+    name = (SCENARIOS | BENCHES)[scenario]
+    root = ElementTree.fromstring(resources.files("bistable_robot.models").joinpath(name).read_text())
+    return float(root.find("option").get("timestep"))
 
 
 def unknown_name(kind: str, value, allowed) -> ValueError:
     """A ValueError naming ``value``, the nearest allowed name and all of them."""
     near = difflib.get_close_matches(str(value), list(allowed), n=1)
     hint = f" (did you mean {near[0]!r}?)" if near else ""
-    return ValueError(f"{kind}={value!r} is unknown{hint}; allowed: {sorted(allowed)}")
+    return ValueError(f"{kind}={value!r} is unknown{hint}; allowed: {sorted(set(allowed))}")

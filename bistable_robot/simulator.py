@@ -31,7 +31,6 @@ reports a warning.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -40,20 +39,20 @@ import mujoco
 import numpy as np
 
 from bistable_robot import mjcb
-from bistable_robot._checks import require_bool, require_finite, require_in_range
-from bistable_robot.calibration import calibrated_bidea, calibrated_geometry, calibrated_pad
+from bistable_robot._checks import require_bool, require_finite
 from bistable_robot.dea_kernel import ScalarDEA
+from bistable_robot.design import RobotDesign
 from bistable_robot.errors import SimulationError
-from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Gait, Voltages
+from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Voltages
+from bistable_robot.model_builder import build_model
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
     BENCHES,
-    FIDELITIES,
-    GAIT_OVERRIDES,
-    OVERRIDES,
+    GAIT_NAMES,
     SCENARIOS,
-    SIMULATOR_OVERRIDES,
     VERTICAL_SCENARIOS,
+    SimSettings,
+    run_inputs,
     unknown_name,
 )
 
@@ -113,11 +112,6 @@ SUBSTRATE_HALF_SIZE_M = 0.5
 """Half-size (m) of every scene's square substrate plane (``substrate`` geom); a frame centre
 beyond it, in the plane, has slid off it."""
 
-INTEGRATORS = {
-    name[len("mjINT_") :].lower(): value for name, value in mujoco.mjtIntegrator.__members__.items()
-}
-"""MuJoCo's integrators by lower-case name: euler, rk4, implicit, implicitfast."""
-
 
 def scene_path(scenario: str):
     """Absolute path of the scene file of ``scenario`` (a name of SCENARIOS or BENCHES)."""
@@ -125,17 +119,6 @@ def scene_path(scenario: str):
     if scenario not in scenes:
         raise unknown_name("scenario", scenario, scenes)
     return MODELS_DIR / scenes[scenario]
-
-
-def _axis_model(path) -> mujoco.MjModel:
-    """The scene with the frame's free joint replaced by a slide along the crawl axis x."""
-    spec = mujoco.MjSpec.from_file(str(path))
-    spec.delete(spec.joint("frame_free"))
-    spec.body("frame").add_joint(name="frame_free", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
-    for key in spec.keys:  # the free joint's 7 coordinates become the slide's one (x)
-        qpos = list(key.qpos)
-        key.qpos = [qpos[0], *qpos[7:]]
-    return mjcb.compile_spec(spec)
 
 
 def _contiguous(what: str, indices: tuple[int, ...]) -> slice:
@@ -146,78 +129,56 @@ def _contiguous(what: str, indices: tuple[int, ...]) -> slice:
 
 
 class Simulator:
-    """One robot in one scene, stepped with its callbacks installed.
+    """One robot in one scene, stepped with its callback installed.
 
     Args:
         scenario: A name of :data:`SCENARIOS` or :data:`BENCHES`.
-        bias_m: Shuttle bias h of the mechanism (m); the paper's robot uses 4 mm.
+        design: The robot (:class:`~bistable_robot.design.RobotDesign`); default
+            :func:`~bistable_robot.design.calibrated_design`.
+        settings: The numerical settings (:class:`~bistable_robot.scenes.SimSettings`);
+            default the scene's.
         membrane: Include the membrane's force (False: the mechanism alone, Fig. 4b).
-        links: Include the links' force (False: the I-DEA, the membrane on a bare frame).
-        pad_engage_time_s, pad_release_time_s: The pads' adhesion time constants (s);
-            default the literature priors of :class:`bistable_robot.pad.PadParams`.
-        timestep: Physics timestep (s); default the scene's.
-        integrator: MuJoCo integrator name (:data:`INTEGRATORS`); default the scene's.
-        cone, impratio, noslip_iterations: MuJoCo's contact settings (``"pyramidal"`` or
-            ``"elliptic"``; >= 1; integer >= 0); default the scene's (elliptic, 10, 3).
-        lookup_points: Nodes of the links' force table (default 100).
-        lookup_interpolation: ``"cubic"`` (default) or ``"linear"`` between the table's nodes.
-        fidelity: ``"full"`` or ``"axis"`` (:data:`bistable_robot.scenes.FIDELITIES`).
+        links: Include the links' force (False: the I-DEA, the membrane on a bare frame with
+            the shuttle offset ``design.actuator.bonded_offset_m``).
+        **overrides: Design fields (dotted paths or unique leaf names, e.g. ``bias_m``) and
+            settings fields applied on top of ``design`` and ``settings``
+            (:func:`bistable_robot.scenes.run_inputs` checks them).
 
-    Use as a context manager, or call :meth:`close`, to release the callbacks.
+    Use as a context manager, or call :meth:`close`, to release the callback.
     """
 
     def __init__(
         self,
         scenario: str,
         *,
-        bias_m: float = 4e-3,
+        design: RobotDesign | None = None,
+        settings: SimSettings | None = None,
         membrane: bool = True,
         links: bool = True,
-        pad_engage_time_s: float | None = None,
-        pad_release_time_s: float | None = None,
-        timestep: float | None = None,
-        integrator: str | None = None,
-        cone: str | None = None,
-        impratio: float | None = None,
-        noslip_iterations: int | None = None,
-        lookup_points: int = 100,
-        lookup_interpolation: str = "cubic",
-        fidelity: str = "full",
+        **overrides,
     ):
-        self.scenario = scenario
-        path = scene_path(scenario)
-        require_bool("links", links)  # before its first use below
-        self.actuator = calibrated_bidea(
-            bias_m, lookup_points=lookup_points, lookup_interpolation=lookup_interpolation
+        inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
+        self.scenario, self.design, self.settings = scenario, inputs.design, inputs.settings
+        self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
+        self.actuator = self.design.bidea(
+            lookup_points=self.settings.lookup_points, lookup_interpolation=self.settings.lookup_interpolation
         )
-        lags = {"engage_time_s": pad_engage_time_s, "release_time_s": pad_release_time_s}
-        self.pad = dataclasses.replace(calibrated_pad(), **{k: v for k, v in lags.items() if v is not None})
-        # The I-DEA (no links) is the same membrane with the shuttle centred (calibration.py).
-        membrane_geometry = self.actuator.membrane_geometry if links else calibrated_geometry()
+        self.pad = self.design.pads
+        self.fidelity = self.settings.fidelity
+        # The I-DEA (no links) is the same membrane with the shuttle where the design puts it.
+        membrane_geometry = self.actuator.membrane_geometry if links else self.design.actuator
         self._kernel = ScalarDEA(self.actuator.material, membrane_geometry)
         self._lookup = self.actuator.lookup
         self._d_bonded = self.actuator.bonded_displacement_m
         self._direction = self.actuator.direction
         self._d_low, self._d_high = self._lookup.displacement_range
-        self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
-        if fidelity not in FIDELITIES:
-            raise unknown_name("fidelity", fidelity, FIDELITIES)
-        self.fidelity = fidelity
-        self.model = mjcb.load_model(path) if fidelity == "full" else _axis_model(path)
-        if timestep is not None:
-            self.model.opt.timestep = require_in_range("timestep", timestep, 0.0, 0.01, low_inclusive=False)
-        if integrator is not None:
-            key = str(integrator).lower()
-            if key not in INTEGRATORS:
-                raise unknown_name("integrator", integrator, INTEGRATORS)
-            self.model.opt.integrator = INTEGRATORS[key]
+        stops = None
         if self._links:
             stops = self.actuator.travel_to_force_m(LINK_STOP_FORCE_N)
-            self.model.jnt_range[self.model.joint("shuttle_slide").id] = stops
             # Past the stops the links' force is held at its stop value: the limit does the
             # stopping, and no stiff explicit force is left anywhere for a step to blow up on.
             self._d_stop_low, self._d_stop_high = sorted(self.actuator.mechanism_displacement(stops))
-        self._set_contact_options(cone, impratio, noslip_iterations)
+        self.model = build_model(scene_path(scenario), self.design, self.settings, shuttle_range_m=stops)
         self.data = mujoco.MjData(self.model)
         self._views = (self.data.qpos, self.data.ctrl, self.data.act, self.data.act_dot)
         # Names resolved to ids and addresses once.
@@ -239,22 +200,6 @@ class Simulator:
         self._frame_body = self.model.body("frame").id
         self._handle = mjcb.register(self.model, bias=self._shuttle_force)
         self.reset()
-
-    def _set_contact_options(self, cone, impratio, noslip_iterations) -> None:
-        opt = self.model.opt
-        if cone is not None:
-            cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
-            if cone not in cones:
-                raise unknown_name("cone", cone, cones)
-            opt.cone = cones[cone]
-        if impratio is not None:
-            opt.impratio = require_in_range("impratio", impratio, 1.0, math.inf)
-        if noslip_iterations is not None:
-            if isinstance(noslip_iterations, bool) or int(noslip_iterations) != noslip_iterations:
-                raise ValueError(f"noslip_iterations={noslip_iterations!r} must be an integer >= 0")
-            if noslip_iterations < 0:
-                raise ValueError(f"noslip_iterations={noslip_iterations!r} must be an integer >= 0")
-            opt.noslip_iterations = int(noslip_iterations)
 
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
@@ -626,6 +571,8 @@ def simulate(
     controller: Callable[[float, Simulator], Voltages] | None = None,
     sample_every_s: float = 1e-3,
     progress: bool = False,
+    design: RobotDesign | None = None,
+    settings: SimSettings | None = None,
     **overrides,
 ) -> Run:
     """Run the Fig. 9c gait (or ``controller``) for ``cycles`` cycles and summarise the crawl.
@@ -641,10 +588,14 @@ def simulate(
         sample_every_s: Sampling interval of the returned time series (s); a run keeps at
             most :data:`MAX_SAMPLES` samples.
         progress: Show a progress bar with the time left on stderr (tqdm; simulated seconds).
-        **overrides: Any of :data:`OVERRIDES`: the simulator's ``bias_m``,
-            ``pad_engage_time_s``, ``pad_release_time_s``, ``timestep``, ``integrator`` and
-            the gait's fields (``actuator_voltage_v``, ``pad_voltage_v``, ``phase_split``,
-            ``reverse``, ``actuator_delay_s``).
+        design: The robot; default :func:`~bistable_robot.design.calibrated_design`.
+        settings: The numerical settings; default the scene's.
+        **overrides: Design fields (dotted paths such as ``mechanism.link_width_m``, or a
+            unique leaf name such as ``bias_m``), :class:`~bistable_robot.scenes.SimSettings`
+            fields (``timestep``, ``integrator``, ...) and the gait's fields
+            (``actuator_voltage_v``, ``pad_voltage_v``, ``phase_split``, ``reverse``,
+            ``actuator_delay_s``), all checked by :func:`bistable_robot.scenes.run_inputs`
+            before anything runs.
 
     Returns:
         :class:`Run`. ``summary`` holds ``scenario``, ``frequency_hz``, ``speed_mm_s`` (mean
@@ -665,24 +616,16 @@ def simulate(
         ``shuttle_stroke_mm``, ``crossed``, ``slid_back`` and ``max_slip_mm``. The time
         series then end at the fall.
     """
-    for key in overrides:
-        if key not in OVERRIDES:
-            raise unknown_name("override", key, OVERRIDES)
     if not (isinstance(sample_every_s, int | float) and math.isfinite(sample_every_s) and sample_every_s > 0):
         raise ValueError(f"sample_every_s={sample_every_s!r} must be a finite number of seconds > 0")
     if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 2:
         raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
-    gait_args = {k: v for k, v in overrides.items() if k in GAIT_OVERRIDES}
-    sim_args = {k: v for k, v in overrides.items() if k in SIMULATOR_OVERRIDES}
-    gait = Gait(frequency_hz=frequency, **gait_args)
-    if controller is None:
-        controller = gait
-    elif gait_args:
-        raise ValueError(f"gait overrides {sorted(gait_args)} cannot be combined with a controller")
-    else:
-        controller = _checked_controller(controller)
-    if scenario not in SCENARIOS:
-        raise unknown_name("scenario", scenario, SCENARIOS)
+    gait_args = sorted(k for k in overrides if k in GAIT_NAMES)
+    if controller is not None and gait_args:
+        raise ValueError(f"gait overrides {gait_args} cannot be combined with a controller")
+    inputs = run_inputs(scenario, frequency=frequency, design=design, settings=settings, overrides=overrides)
+    gait = inputs.gait
+    controller = gait if controller is None else _checked_controller(controller)
     samples = cycles * gait.period_s / sample_every_s
     if samples > MAX_SAMPLES:
         raise ValueError(
@@ -690,7 +633,8 @@ def simulate(
             f"(one per sample_every_s={sample_every_s:g} s), more than the {MAX_SAMPLES:.0e} allowed "
             f"(about {MAX_SAMPLES * 250 / 1e9:.2g} GB); run fewer cycles or sample less often"
         )
-    with Simulator(scenario, **sim_args) as sim, _progress_bar(progress, cycles * gait.period_s) as bar:
+    simulator = Simulator(scenario, design=inputs.design, settings=inputs.settings)
+    with simulator as sim, _progress_bar(progress, cycles * gait.period_s) as bar:
         dt = sim.model.opt.timestep
         if gait.period_s < 100 * dt:
             raise ValueError(

@@ -19,9 +19,11 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
+from bistable_robot.design import RobotDesign
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
 from bistable_robot.render import choose_gl_backend
+from bistable_robot.scenes import SimSettings, run_inputs
 from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
     ACTUATOR_REFERENCE_V,
     MAX_DROP_M,
@@ -131,8 +133,9 @@ class CrawlerEnv(MujocoEnv):
 
     Args:
         scenario: A name of :data:`bistable_robot.simulator.SCENARIOS`.
-        bias_m, pad_engage_time_s, pad_release_time_s, timestep, integrator: The
-            :class:`~bistable_robot.simulator.Simulator`'s parameters (m, s, s, s, name).
+        design: The robot (:class:`~bistable_robot.design.RobotDesign`); default the
+            calibrated design.
+        settings: The numerical settings (:class:`~bistable_robot.scenes.SimSettings`).
         control_period_s: Time per env step (s); a whole number of physics timesteps
             (``frame_skip``). ``metadata["render_fps"]`` is ``round(1 / control_period_s)``.
         max_episode_seconds: Episode length (s) before truncation; None for no internal limit.
@@ -153,11 +156,8 @@ class CrawlerEnv(MujocoEnv):
         self,
         scenario: str = "horizontal-paper",
         *,
-        bias_m: float = 4e-3,
-        pad_engage_time_s: float | None = None,
-        pad_release_time_s: float | None = None,
-        timestep: float | None = None,
-        integrator: str | None = None,
+        design: RobotDesign | None = None,
+        settings: SimSettings | None = None,
         control_period_s: float = 0.01,
         max_episode_seconds: float | None = 20.0,
         energy_cost_weight: float = 0.1,
@@ -166,9 +166,11 @@ class CrawlerEnv(MujocoEnv):
         width: int = 320,
         height: int = 240,
         camera_name: str = "track",
+        **overrides,
     ):
-        if scenario not in SCENARIOS:
-            scene_path(scenario)  # raises the ValueError naming the allowed scenarios
+        # The one check of a run's inputs, before anything is built (a design or settings
+        # field may also be given alone, e.g. bias_m=4.5e-3 or timestep=2e-4).
+        inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
         if render_mode is not None:
             if render_mode not in self.metadata["render_modes"]:
                 raise ValueError(f"render_mode={render_mode!r}; allowed: {self.metadata['render_modes']}")
@@ -191,14 +193,7 @@ class CrawlerEnv(MujocoEnv):
         # The Simulator is built before MujocoEnv.__init__ because its timestep (the scene's
         # unless overridden) fixes frame_skip, which MujocoEnv needs as an argument;
         # _initialize_simulation (called by MujocoEnv.__init__) then hands its model over.
-        self.sim: Simulator | None = Simulator(
-            scenario,
-            bias_m=bias_m,
-            pad_engage_time_s=pad_engage_time_s,
-            pad_release_time_s=pad_release_time_s,
-            timestep=timestep,
-            integrator=integrator,
-        )
+        self.sim: Simulator | None = Simulator(scenario, design=inputs.design, settings=inputs.settings)
         try:
             dt = self.sim.model.opt.timestep
             frame_skip = round(control_period_s / dt)

@@ -9,6 +9,10 @@
     (1 mm PETG); EA-pads 25 mm diameter, 0.028 mm thick polyimide + silver IDE.
   Crawl axis: +x of the frame. The substrate is the plane z = 0 of each scene.
 
+  Every physical number below (masses, inertias, pad and plate sizes, pad heights) is the
+  nominal robot's, kept so the file reads as the robot; bistable_robot.model_builder sets each
+  from the RobotDesign before compiling, so the design is the one source.
+
   Mass split (total 1.800 g):
     pad_front, pad_middle, pad_rear   3 x 0.020 g  (25 mm disc of 0.028 mm polyimide,
                                                    1.42 g/cm3 -> 19.5 mg, plus electrode)
@@ -57,7 +61,7 @@
              points that tilted the frame and loaded the other pads unequally. -->
         <default class="pad_collision">
           <geom type="box" size="0.011078 0.011078 0.000014" contype="0" conaffinity="0"
-                priority="1" friction="0.448 0.005 0.0001"/>
+                priority="1"/>
         </default>
       </default>
       <!-- Vertical pad compliance. Each pad sits on its own 20 mg body on a vertical slide
@@ -86,8 +90,9 @@
       </default>
     </default>
     <!-- Pad/substrate contact pairs (condim 3; the scene's option sets the elliptic cone).
-         friction: paper 0.448 (data/calibration.json), acrylic 0.40 (pad.py SUBSTRATES);
-         each scene's pairs override it. Runtime code changes model.pair_friction.
+         friction: the sliding coefficient (the 1 below is a placeholder) is set for the
+         scene's substrate by bistable_robot.model_builder from design.substrates (paper:
+         calibrated, acrylic: literature prior); torsion and rolling are these.
          solref 1 ms, critically damped: 4 steps of 0.25 ms (MuJoCo needs >= 2 dt), far
            stiffer than the 20 ms default, which lets a pad pressed by 1.22 N sink deep.
          solimp 0.99 0.9999 over 0.1 mm: near-hard; an adhered pad sinks ~1 um more than
@@ -97,17 +102,18 @@
            adhesion actuator, which acts only on existing contacts, can pull a lifted pad
            back; margin 0: no force before touching. -->
     <default class="pad_contact">
-      <pair condim="3" friction="0.448 0.448 0.005 0.0001 0.0001" solref="0.001 1"
+      <pair condim="3" friction="1 1 0.005 0.0001 0.0001" solref="0.001 1"
             solimp="0.99 0.9999 0.0001 0.5 2" margin="0" gap="0.0005"/>
     </default>
     <!-- EA-pad adhesion: body transmission (MuJoCo's adhesion: a normal force divided
-         equally among the pad's contacts), gain = EA normal force at adhesion level 1
-         (1.2248 N at the 2.5 kV reference, data/calibration.json "ea_force_at_reference_n").
-         The level is (V / 2.5 kV)^2, adhesion being electrostatic; 4 = 5 kV, the pad's
-         highest voltage (pad.py PadParams.max_voltage_v). robot.xml and robot_builtin.xml
+         equally among the pad's contacts), gain = EA normal force at adhesion level 1, the
+         reference voltage (design.pads.ea_force_at_reference_n, calibrated; the 1 below is a
+         placeholder set by bistable_robot.model_builder). The level is (V / V_ref)^n,
+         adhesion being electrostatic; its range up to the pad's highest voltage is set there
+         too (4 = (5 kV / 2.5 kV)^2 with the priors). robot.xml and robot_builtin.xml
          each declare the three actuators, with and without the engage/release lag. -->
     <default class="pad_adhesion">
-      <general gainprm="1.2248085368138242" ctrlrange="0 4"/>
+      <general gainprm="1" ctrlrange="0 4"/>
     </default>
   </default>
 

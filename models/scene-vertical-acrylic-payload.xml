@@ -27,12 +27,17 @@
              width="300" height="300" mark="edge" markrgb="0.5 0.5 0.5"/>
     <material name="substrate" texture="grid" texrepeat="20 20" reflectance="0.05"/>
   </asset>
+  <custom>
+    <!-- The substrate of this scene: the model builder gives the pads its friction. -->
+    <text name="substrate" data="acrylic"/>
+  </custom>
   <worldbody>
     <light name="top" pos="0 0 1" dir="0 0 -1" directional="true"/>
     <!-- The substrate: plane z = 0. conaffinity 2: touched by frame/shuttle geoms only;
-         the pads meet it through the explicit pairs below. -->
+         the pads meet it through the explicit pairs below. Its sliding friction (a
+         placeholder here) is design.substrates' for this scene, set by the model builder. -->
     <geom name="substrate" type="plane" size="0.5 0.5 0.01" material="substrate"
-          contype="0" conaffinity="2" friction="0.4 0.005 0.0001"/>
+          contype="0" conaffinity="2" friction="1 0.005 0.0001"/>
     <body name="payload" pos="-0.031 0 0.00065">
       <freejoint name="payload_free"/>
       <!-- 10 g (paper Sec. IV-C); the sphere is for display only. -->
@@ -43,13 +48,11 @@
     </body>
   </worldbody>
   <contact>
-    <!-- pad/substrate friction: acrylic 0.40, literature prior (bistable_robot/pad.py SUBSTRATES) -->
-    <pair name="pad_front_contact" class="pad_contact" geom1="pad_front_geom" geom2="substrate"
-          friction="0.4 0.4 0.005 0.0001 0.0001"/>
-    <pair name="pad_middle_contact" class="pad_contact" geom1="pad_middle_geom" geom2="substrate"
-          friction="0.4 0.4 0.005 0.0001 0.0001"/>
-    <pair name="pad_rear_contact" class="pad_contact" geom1="pad_rear_geom" geom2="substrate"
-          friction="0.4 0.4 0.005 0.0001 0.0001"/>
+    <!-- pad/substrate pairs: their sliding friction is design.substrates' for this scene's
+         substrate (custom text "substrate"), set by bistable_robot.model_builder. -->
+    <pair name="pad_front_contact" class="pad_contact" geom1="pad_front_geom" geom2="substrate"/>
+    <pair name="pad_middle_contact" class="pad_contact" geom1="pad_middle_geom" geom2="substrate"/>
+    <pair name="pad_rear_contact" class="pad_contact" geom1="pad_rear_geom" geom2="substrate"/>
   </contact>
   <equality>
     <!-- the thread: hook held at the frame's rear edge. -->

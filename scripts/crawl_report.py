@@ -28,7 +28,7 @@ PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}
 VARIANTS = {
     "default": {},
     "paper-simultaneous": {"actuator_delay_s": 0.0},
-    "release-0.1s": {"pad_release_time_s": 0.1},
+    "release-0.1s": {"pads.release_time_s": 0.1},
 }
 FREQUENCIES_HZ = (0.1, 0.5, 1.0, 2.0)
 

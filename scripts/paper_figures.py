@@ -29,7 +29,7 @@ from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.calibration import PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
-SENSITIVITY = {"pad_release_time_s": 0.1}
+SENSITIVITY = {"pads.release_time_s": 0.1}
 TABLE_START, TABLE_END = "<!-- table:start -->", "<!-- table:end -->"
 
 

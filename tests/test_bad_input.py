@@ -45,7 +45,7 @@ API_CASES = [
     ("simulator nan timestep", lambda: Simulator(HP, timestep=NAN), ["timestep", "allowed"]),
     ("simulator unknown integrator", lambda: Simulator(HP, integrator="leapfrog"),
      ["integrator", "allowed"]),
-    ("simulator negative engage time", lambda: Simulator(HP, pad_engage_time_s=-1.0),
+    ("simulator negative engage time", lambda: Simulator(HP, engage_time_s=-1.0),
      ["engage_time_s"]),
     ("simulator lookup too coarse", lambda: Simulator(HP, lookup_points=3), ["lookup_points"]),
     ("simulator unknown lookup interpolation", lambda: Simulator(HP, lookup_interpolation="quintic"),

@@ -180,16 +180,16 @@ def test_crawl_cli_prints_one_json_object(capsys):
 
 def test_crawl_cli_reports_the_overrides_it_ran_with(capsys):
     argv = ["crawl", "--scenario", "horizontal-paper", "--frequency", "1", "--cycles", "2", "--json"]
-    assert main([*argv, "--timestep", "2e-4", "--set", "pad_release_time_s=0.1"]) == 0
+    assert main([*argv, "--timestep", "2e-4", "--set", "pads.release_time_s=0.1"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["timestep"] == 2e-4
-    assert summary["overrides"] == {"pad_release_time_s": 0.1, "timestep": 2e-4}
+    assert summary["overrides"] == {"pads.release_time_s": 0.1, "timestep": 2e-4}
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--set", "pad_relase_time_s=0.1"], "did you mean 'pad_release_time_s'"),
+        (["--set", "pads.relase_time_s=0.1"], "did you mean 'pads.release_time_s'"),
         (["--integrator", "leapfrog"], "integrator"),
         (["--frequency", "500"], "frequency"),
         (["--cycles", "1"], "cycles"),

@@ -352,3 +352,11 @@ def test_adhesion_pulls_a_lifted_robot_back_across_the_contact_gap():
     f_ea = _calibration()["ea_force_at_reference_n"]
     for pad in PADS:
         assert normal[pad] == pytest.approx(f_ea, rel=0.02)
+
+
+def test_integrator_names_are_mujocos():
+    from bistable_robot.scenes import INTEGRATORS
+
+    assert INTEGRATORS == {
+        name[len("mjINT_") :].lower(): int(value) for name, value in mujoco.mjtIntegrator.__members__.items()
+    }

@@ -11,7 +11,8 @@ import pytest
 from bistable_robot.cli import main
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
-from bistable_robot.simulator import INTEGRATORS, Simulator, simulate
+from bistable_robot.scenes import INTEGRATORS
+from bistable_robot.simulator import Simulator, simulate
 
 STABLE_S, FAILING_S = 2.5e-4, 2e-3
 
