@@ -15,6 +15,8 @@ import json
 import sys
 
 from bistable_robot.errors import NoEquilibriumError, SimulationError
+from bistable_robot.scenes import OVERRIDES, SCENARIOS
+from bistable_robot.sweep_store import is_failed, parse_value
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -195,6 +197,205 @@ def _cmd_validate(args) -> int:
     return 0 if args.allow_failures else EXIT_FAILED
 
 
+# --- render ---------------------------------------------------------------------------------
+
+
+def _even_pixels(text: str) -> int:
+    """argparse type: an integer number of pixels (range checked by
+    :func:`~bistable_robot.render.render_video`)."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer number of pixels") from None
+
+
+def _cmd_render(args) -> int:
+    from bistable_robot.atomic import check_writable
+    from bistable_robot.render import render_video
+
+    check_writable(args.output, "-o", make_folders=True)
+    # render_video checks its inputs, then chooses the GL backend before importing mujoco.
+    result = render_video(
+        args.scenario,
+        frequency=args.frequency,
+        seconds=args.seconds,
+        output=args.output,
+        width=args.width,
+        height=args.height,
+        fps=args.fps,
+        camera=args.camera,
+        fast=args.fast,
+        progress=not args.no_progress,
+    )
+    print(
+        f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
+        f"rendered at {result['rendering_fps']:.1f} frames/s ({result['backend']}, camera "
+        f"{result['camera']}): {result['output']}"
+    )
+    return 0
+
+
+def add_render_command(subparsers) -> argparse.ArgumentParser:
+    """Add the ``render`` subcommand (:func:`bistable_robot.render.render_video`) to
+    ``subparsers`` (of :func:`build_parser`).
+
+    The handler is set as both ``run`` (what :func:`main` calls) and ``func``; it returns 0, and
+    bad input raises ValueError (one line and exit 2 in :func:`main`).
+    """
+    render = subparsers.add_parser(
+        "render",
+        help="render an MP4 video of a gait run (headless)",
+        description="Run the crawling gait in a scenario and write an MP4 with the time, gait phase and "
+        "pad states drawn on each frame. Picks OSMesa or EGL when there is no display.",
+    )
+    render.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="scene to run")
+    render.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
+    render.add_argument("--seconds", type=float, required=True, help="simulated duration in s")
+    render.add_argument(
+        "-o", "--output", required=True, help="output file, ending in .mp4 (missing folders are created)"
+    )
+    render.add_argument(
+        "--width", type=_even_pixels, default=640, help="frame width in px, even (default 640)"
+    )
+    render.add_argument(
+        "--height", type=_even_pixels, default=480, help="frame height in px, even (default 480)"
+    )
+    render.add_argument("--fps", type=float, default=30.0, help="frames per simulated second (default 30)")
+    render.add_argument(
+        "--camera", default=None, help="camera name (default: gap_side in gap-acrylic, else track)"
+    )
+    render.add_argument(
+        "--fast", action="store_true", help="no shadows or reflections (several times faster headless)"
+    )
+    render.add_argument("--no-progress", action="store_true", help="no progress bar")
+    render.set_defaults(run=_cmd_render, func=_cmd_render, interrupted="interrupted; no video written")
+    return render
+
+
+# --- sweep ----------------------------------------------------------------------------------
+
+
+def _elements(text: str, values: str) -> list[str]:
+    """The comma-separated elements of ``values`` (part of the argument ``text``); an empty one
+    (``1,,2``, a trailing comma) is refused, not skipped: it is a typo, not a request for fewer points."""
+    parts = values.split(",")
+    for position, part in enumerate(parts, start=1):
+        if not part.strip():
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: element {position} of {len(parts)} is empty; separate the values by single commas"
+            )
+    return parts
+
+
+def _frequency_list(text: str) -> list[float]:
+    """argparse type: comma-separated frequencies (Hz)."""
+    parts = _elements(text, text)
+    try:
+        return [float(part) for part in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers (Hz)") from None
+
+
+def _param_values(text: str) -> tuple[str, list]:
+    """argparse type: ``key=v1,v2,...``; each value a float, true/false or a name (integrator)."""
+    key, sep, values = text.partition("=")
+    if not sep or not key.strip() or not values.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=v1,v2,...")
+    return key.strip(), [parse_value(part) for part in _elements(text, values)]
+
+
+def _describe(row: dict, names: list[str]) -> str:
+    """A failed point in a few words: its frequency and parameters, and fell or error."""
+    where = " ".join([f"{row['frequency_hz']:g} Hz", *(f"{n}={row[n]}" for n in names)])
+    if row.get("error"):
+        return f"{where} (error)"
+    at = row.get("fell_at_s")
+    return f"{where} (fell{f' at {at:g} s' if at is not None else ''})"
+
+
+def _cmd_sweep(args) -> int:
+    from bistable_robot.atomic import check_writable
+    from bistable_robot.sweep import sweep
+
+    check_writable(args.output, "-o")
+    params: dict[str, list] = {}
+    for key, values in args.param:
+        if key in params:
+            raise ValueError(f"--param {key} is given twice; list all its values in one: {key}=v1,v2")
+        params[key] = values
+    result = sweep(
+        args.scenario,
+        args.frequencies,
+        params,
+        output=args.output,
+        workers=args.workers,
+        cycles=args.cycles,
+        progress=not args.no_progress,
+    )
+    print(
+        f"sweep {args.scenario}: {result.ran} points run, {result.skipped} skipped (already in the CSV), "
+        f"{result.failed} failed, {result.wall_s:.1f} s wall: {result.csv_path}, {result.png_path}"
+    )
+    if not result.failed:
+        return 0
+    bad = [_describe(r, list(params)) for r in result.rows if is_failed(r)]
+    print(
+        f"{len(bad)} of {len(result.rows)} sweep points failed (see the error and fell columns of "
+        f"{result.csv_path}): {', '.join(bad)}",
+        file=sys.stderr,
+    )
+    return 0 if args.allow_failures else EXIT_FAILED
+
+
+def add_sweep_command(subparsers) -> argparse.ArgumentParser:
+    """Add the ``sweep`` subcommand (:func:`bistable_robot.sweep.sweep`) to ``subparsers`` (of
+    :func:`build_parser`).
+
+    The handler is set as both ``run`` (what :func:`main` calls) and ``func``; it returns 0, or
+    :data:`EXIT_FAILED` (3) after writing everything if a point failed
+    (:func:`~bistable_robot.sweep_store.is_failed`) and ``--allow-failures`` is not given; bad
+    input raises ValueError (one line and exit 2 in :func:`main`). ``-o``'s folder must exist.
+    """
+    command = subparsers.add_parser(
+        "sweep",
+        help="sweep crawl speed over gait frequency and any override, in parallel, resumable",
+        description="Run the gait over frequencies x the product of --param values, one process per core; "
+        "append one CSV row per point as it finishes (a rerun skips the points already in the CSV with "
+        "the same inputs, its run_key column) and plot speed against frequency (PNG next to the CSV). "
+        "Exits 3 if a point failed, 130 on Ctrl-C (rerun to resume).",
+    )
+    command.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
+    command.add_argument(
+        "--frequencies", required=True, type=_frequency_list, help="gait frequencies in Hz, e.g. 0.1,0.5,1"
+    )
+    command.add_argument(
+        "--param",
+        type=_param_values,
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2",
+        help=f"an override and its values, repeatable; keys: {', '.join(OVERRIDES)}",
+    )
+    command.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    command.add_argument("--cycles", type=int, help="cycles per point (default 3 below 0.5 Hz, else 4)")
+    command.add_argument(
+        "-o", "--output", required=True, help="output CSV file in an existing folder (PNG written next to it)"
+    )
+    command.add_argument("--no-progress", action="store_true", help="no progress bar")
+    command.add_argument(
+        "--allow-failures",
+        action="store_true",
+        help="exit 0 even if points failed (diverged or fell); default: exit 3",
+    )
+    command.set_defaults(
+        run=_cmd_sweep, func=_cmd_sweep, interrupted="interrupted; rerun the same command to resume"
+    )
+    return command
+
+
+# --- the parser -----------------------------------------------------------------------------
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the console script (exposed for tests and docs)."""
     parser = _Parser(
@@ -257,10 +458,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="mechanism state in which the membrane was bonded (default a5, as the paper)",
     )
     bidea.set_defaults(run=_cmd_bidea)
-
-    from bistable_robot.render import add_render_command
-    from bistable_robot.scenes import OVERRIDES, SCENARIOS
-    from bistable_robot.sweep import add_sweep_command
 
     crawl = sub.add_parser(
         "crawl",

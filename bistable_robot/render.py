@@ -15,7 +15,6 @@ expose, and a matplotlib figure per frame costs far more than the frame itself.
 
 from __future__ import annotations
 
-import argparse
 import ctypes
 import ctypes.util
 import math
@@ -29,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 from bistable_robot.atomic import atomic_write, check_writable
-from bistable_robot.scenes import SCENARIOS
 
 DEFAULT_CAMERA = "track"
 """Camera of ``models/robot_core.xml`` that follows the robot's centre of mass."""
@@ -356,73 +354,3 @@ def render_video(
         "draw_fps": frames / draw_s if draw_s > 0 else math.inf,
         "output": str(output),
     }
-
-
-# --- CLI ------------------------------------------------------------------------------------
-
-
-def _even_pixels(text: str) -> int:
-    """argparse type: an integer number of pixels (range checked by :func:`render_video`)."""
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer number of pixels") from None
-
-
-def _cmd_render(args) -> int:
-    check_writable(args.output, "-o", make_folders=True)
-    # render_video checks its inputs, then chooses the GL backend before importing mujoco.
-    result = render_video(
-        args.scenario,
-        frequency=args.frequency,
-        seconds=args.seconds,
-        output=args.output,
-        width=args.width,
-        height=args.height,
-        fps=args.fps,
-        camera=args.camera,
-        fast=args.fast,
-        progress=not args.no_progress,
-    )
-    print(
-        f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
-        f"rendered at {result['rendering_fps']:.1f} frames/s ({result['backend']}, camera "
-        f"{result['camera']}): {result['output']}"
-    )
-    return 0
-
-
-def add_render_command(subparsers) -> argparse.ArgumentParser:
-    """Add the ``render`` subcommand to ``subparsers`` (of :func:`bistable_robot.cli.build_parser`).
-
-    The handler is set as both ``run`` (what :func:`bistable_robot.cli.main` calls) and
-    ``func``; it returns 0, and bad input raises ValueError (one line and exit 2 in the CLI).
-    """
-    render = subparsers.add_parser(
-        "render",
-        help="render an MP4 video of a gait run (headless)",
-        description="Run the crawling gait in a scenario and write an MP4 with the time, gait phase and "
-        "pad states drawn on each frame. Picks OSMesa or EGL when there is no display.",
-    )
-    render.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="scene to run")
-    render.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
-    render.add_argument("--seconds", type=float, required=True, help="simulated duration in s")
-    render.add_argument(
-        "-o", "--output", required=True, help="output file, ending in .mp4 (missing folders are created)"
-    )
-    render.add_argument(
-        "--width", type=_even_pixels, default=640, help="frame width in px, even (default 640)"
-    )
-    render.add_argument(
-        "--height", type=_even_pixels, default=480, help="frame height in px, even (default 480)"
-    )
-    render.add_argument("--fps", type=float, default=30.0, help="frames per simulated second (default 30)")
-    render.add_argument(
-        "--camera", default=None, help="camera name (default: gap_side in gap-acrylic, else track)"
-    )
-    render.add_argument(
-        "--fast", action="store_true", help="no shadows or reflections (several times faster headless)"
-    )
-    render.add_argument("--no-progress", action="store_true", help="no progress bar")
-    render.set_defaults(run=_cmd_render, func=_cmd_render, interrupted="interrupted; no video written")
-    return render

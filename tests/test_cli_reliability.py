@@ -27,8 +27,10 @@ import pytest
 import bistable_robot
 from bistable_robot import atomic, validation
 from bistable_robot import sweep as sw
+from bistable_robot import sweep_store as store
 from bistable_robot.atomic import atomic_write
 from bistable_robot.cli import EXIT_FAILED, main
+from bistable_robot.sweep_plot import plot_data
 
 HP = "horizontal-paper"
 CLI = [sys.executable, "-m", "bistable_robot.cli"]
@@ -87,23 +89,23 @@ def fake_simulate(monkeypatch):
 
 
 def test_run_key_changes_with_every_input_and_only_with_them(monkeypatch):
-    key = sw.run_key(HP, 1.0, {"bias_m": 0.004}, 2)
+    key = store.run_key(HP, 1.0, {"bias_m": 0.004}, 2)
     # Same inputs, other spellings: one key.
-    assert sw.run_key(HP, "1", {"bias_m": "0.004"}, 2) == key
-    assert sw.run_key(HP, np.float64(1.0), {"bias_m": np.float64(0.004)}, 2) == key
+    assert store.run_key(HP, "1", {"bias_m": "0.004"}, 2) == key
+    assert store.run_key(HP, np.float64(1.0), {"bias_m": np.float64(0.004)}, 2) == key
     assert re.fullmatch(r"[0-9a-f]{16}", key)
     changed = [
-        sw.run_key("horizontal-acrylic", 1.0, {"bias_m": 0.004}, 2),
-        sw.run_key(HP, 1.5, {"bias_m": 0.004}, 2),
-        sw.run_key(HP, 1.0, {"bias_m": 0.0045}, 2),
-        sw.run_key(HP, 1.0, {"bias_m": 0.004, "reverse": True}, 2),
-        sw.run_key(HP, 1.0, {"bias_m": 0.004}, 3),
+        store.run_key("horizontal-acrylic", 1.0, {"bias_m": 0.004}, 2),
+        store.run_key(HP, 1.5, {"bias_m": 0.004}, 2),
+        store.run_key(HP, 1.0, {"bias_m": 0.0045}, 2),
+        store.run_key(HP, 1.0, {"bias_m": 0.004, "reverse": True}, 2),
+        store.run_key(HP, 1.0, {"bias_m": 0.004}, 3),
     ]
     monkeypatch.setattr(bistable_robot, "__version__", "99.0")
-    changed.append(sw.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
+    changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
     monkeypatch.undo()
-    monkeypatch.setattr(sw, "_calibration_sha256", lambda: "0" * 64)
-    changed.append(sw.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
+    monkeypatch.setattr(store, "_calibration_sha256", lambda: "0" * 64)
+    changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
     assert len({key, *changed}) == 1 + len(changed)
 
 
@@ -117,7 +119,7 @@ def test_rerun_with_other_cycles_recomputes_and_drops_the_stale_row(tmp_path, ca
     assert code == 0 and "1 points run, 0 skipped" in out
     (second,) = _read(path)  # the 3-cycle row is gone, replaced in one atomic rewrite
     assert (first["cycles"], second["cycles"]) == ("3", "2") and first["run_key"] != second["run_key"]
-    assert second["run_key"] == sw.run_key(HP, 2.0, {}, 2)
+    assert second["run_key"] == store.run_key(HP, 2.0, {}, 2)
     code, out, _ = _run([*argv, "--cycles", "2"], capsys)
     assert code == 0 and "0 points run, 1 skipped" in out
 
@@ -155,7 +157,7 @@ def test_old_csv_without_run_key_is_recomputed_not_refused(tmp_path, fake_simula
         HP, [1.0], output=path, executor=sw.SerialExecutor(), cycles=2, progress=False, plot=False
     )
     assert (result.ran, result.skipped) == (1, 0)
-    assert path.read_text().splitlines()[0].split(",") == [*sw.BASE_COLUMNS, *sw.RESULT_COLUMNS]
+    assert path.read_text().splitlines()[0].split(",") == [*store.BASE_COLUMNS, *store.RESULT_COLUMNS]
     (row,) = _read(path)
     assert float(row["speed_mm_s"]) == 1.0 and row["cycles"] == "2" and row["run_key"]
 
@@ -212,7 +214,7 @@ def test_plot_data_breaks_lines_at_failed_points_and_lists_them():
         row("1.0", "0.0045", "2.0"),
         row("0.5", "0.0045", fell="true"),
     ]
-    lines, failed_hz = sw.plot_data(rows, ["bias_m"])
+    lines, failed_hz = plot_data(rows, ["bias_m"])
     assert failed_hz == [0.5, 1.0]
     x, y = lines[(("bias_m", "0.004"),)]
     assert x == [0.5, 1.0, 2.0] and y[0] == 1.25 and math.isnan(y[1]) and y[2] == 0.5

@@ -92,7 +92,7 @@ def test_cli_command_prints_one_summary_line_and_rejects_a_bad_camera(tmp_path):
     output = tmp_path / "cli.mp4"
     code = (
         "import argparse\n"
-        "from bistable_robot.render import add_render_command\n"
+        "from bistable_robot.cli import add_render_command\n"
         "parser = argparse.ArgumentParser()\n"
         "add_render_command(parser.add_subparsers(dest='command', required=True))\n"
         "common = ['render', '--scenario', 'gap-acrylic', '--frequency', '2', '--seconds', '0.4',\n"

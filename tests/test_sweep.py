@@ -20,6 +20,7 @@ import time
 import pytest
 
 import bistable_robot
+from bistable_robot import cli
 from bistable_robot import sweep as sw
 from bistable_robot.errors import SimulationError
 
@@ -266,16 +267,16 @@ def test_cli_parses_values_and_prints_one_summary_line(serial_csv, tmp_path, cap
     path = tmp_path / "cli.csv"
     shutil.copy(serial_csv, path)
     parser = argparse.ArgumentParser()
-    sw.add_sweep_command(parser.add_subparsers(dest="command"))
+    cli.add_sweep_command(parser.add_subparsers(dest="command"))
     argv = "sweep --scenario horizontal-paper --frequencies 2,1 --param bias_m=0.004,0.0045 --cycles 2"
     argv += " --no-progress"
     args = parser.parse_args([*argv.split(), "-o", str(path)])
     assert args.run(args) == 0  # all points in the CSV: nothing runs, no pool is started
     (line,) = capsys.readouterr().out.splitlines()
     assert "0 points run, 4 skipped" in line and "0 failed" in line and str(path) in line
-    assert sw._param_values("integrator=euler,implicitfast") == ("integrator", ["euler", "implicitfast"])
-    assert sw._param_values("reverse=true,false") == ("reverse", [True, False])
-    assert sw._param_values("bias_m=4e-3") == ("bias_m", [0.004])
+    assert cli._param_values("integrator=euler,implicitfast") == ("integrator", ["euler", "implicitfast"])
+    assert cli._param_values("reverse=true,false") == ("reverse", [True, False])
+    assert cli._param_values("bias_m=4e-3") == ("bias_m", [0.004])
     assert sw.default_cycles(0.1) == 3 and sw.default_cycles(0.5) == 4
 
 

@@ -1,0 +1,106 @@
+"""The Fig. 11-style figure of a sweep CSV (:mod:`bistable_robot.sweep_store`): speed (mm/s)
+against frequency (Hz), one line per combination of the other parameters, failed points as red
+crosses. It reads the CSV alone, so a sweep still running or killed can be plotted too.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+from bistable_robot.atomic import atomic_write
+from bistable_robot.sweep_store import is_failed, param_columns
+
+
+def plot_data(rows: list[dict], names: list[str]) -> tuple[dict[tuple, tuple[list, list]], list[float]]:
+    """What :func:`plot_sweep` draws, from a sweep CSV's rows (dicts of cell text).
+
+    Args:
+        rows: The CSV's rows.
+        names: Its parameter columns (:func:`~bistable_robot.sweep_store.param_columns`).
+
+    Returns:
+        ``lines``: label -> (frequencies in Hz, ascending; speeds in mm/s, NaN at a failed point so
+        the line breaks there), the label a tuple of (column, value) pairs (the scenario's column
+        named ``""``, present when the rows hold several scenarios); and the sorted frequencies (Hz)
+        of the failed points (:func:`~bistable_robot.sweep_store.is_failed`, or no speed).
+    """
+    scenarios = sorted({r["scenario"] for r in rows})
+    points: dict[tuple, list[tuple[float, float]]] = {}
+    failed_hz = set()
+    for r in rows:
+        label = tuple(([("", r["scenario"])] if len(scenarios) > 1 else []) + [(n, r[n]) for n in names])
+        broken = is_failed(r) or not r.get("speed_mm_s")
+        frequency = float(r["frequency_hz"])
+        points.setdefault(label, []).append((frequency, math.nan if broken else float(r["speed_mm_s"])))
+        if broken:
+            failed_hz.add(frequency)
+    lines = {}
+    for label, xy in points.items():
+        xy.sort(key=lambda p: p[0])
+        lines[label] = ([x for x, _ in xy], [y for _, y in xy])
+    return lines, sorted(failed_hz)
+
+
+def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
+    """Fig. 11-style plot of a sweep CSV: speed (mm/s) against frequency (Hz), one line with markers
+    per scenario and combination of the other parameters; a failed point (:func:`plot_data`)
+    breaks its line and is a red cross at the bottom of the axes, legend "failed".
+
+    Args:
+        csv_path: A CSV written by :func:`~bistable_robot.sweep.run_sweep`.
+        png_path: Output PNG; default the CSV's path with ``.png``.
+        log_x: Logarithmic frequency axis; default when the frequencies span a factor 5 or more.
+
+    Returns:
+        The PNG's path (written atomically).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    csv_path = Path(csv_path)
+    png_path = csv_path.with_suffix(".png") if png_path is None else Path(png_path)
+    with open(csv_path, newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    lines, failed_hz = plot_data(rows, param_columns(reader.fieldnames or []))
+    scenarios = sorted({r["scenario"] for r in rows})
+    # Figure + Agg canvas rather than pyplot: no global backend state, safe in any process.
+    figure = Figure(figsize=(5.0, 3.6), dpi=150, layout="constrained")
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot()
+    markers = "osD^v<>ph*"
+    for i, (label, (x, y)) in enumerate(sorted(lines.items())):
+        text = ", ".join(_label(n, v) for n, v in label) or "speed"
+        ax.plot(x, y, marker=markers[i % len(markers)], label=text)
+    if failed_hz:
+        # x in data, y in axes units: on the bottom edge whatever the speeds' range.
+        ax.plot(failed_hz, [0.0] * len(failed_hz), linestyle="", marker="x", color="red", markersize=8,
+                clip_on=False, transform=ax.get_xaxis_transform(), label="failed")  # fmt: skip
+    frequencies = [f for x, _ in lines.values() for f in x]
+    if log_x is None:
+        log_x = bool(frequencies) and max(frequencies) >= 5 * min(frequencies)
+    if log_x:
+        from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+        ax.set_xscale("log")
+        # Ticks at the swept frequencies, in plain numbers (0.1, 0.5, 2), as in Fig. 11.
+        ax.set_xticks(sorted(set(frequencies)))
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("speed (mm/s)")
+    ax.set_title(", ".join(scenarios) or "no finished points", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    if lines:
+        ax.legend(fontsize=8)
+    atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
+    return png_path
+
+
+def _label(name: str, text: str) -> str:
+    """Legend text of one parameter value; the bias in mm, as the paper's h."""
+    if name == "bias_m":
+        return f"h = {float(text) * 1e3:g} mm"
+    return f"{name} = {text}" if name else text
