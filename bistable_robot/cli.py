@@ -15,7 +15,7 @@ import json
 import sys
 
 from bistable_robot.errors import NoEquilibriumError, SimulationError
-from bistable_robot.scenes import OVERRIDES, SCENARIOS
+from bistable_robot.scenes import SCENARIOS
 from bistable_robot.sweep_store import is_failed, parse_value
 
 EXIT_BAD_INPUT = 2
@@ -120,10 +120,71 @@ def _override(text: str) -> tuple[str, object]:
         return key, value  # a name, such as an integrator; simulate() checks it
 
 
+OVERRIDE_HELP = (
+    "a design field (a dotted path such as mechanism.link_width_m, or a unique leaf name such as "
+    "bias_m: `bistable-robot design` lists them), a numerical setting (timestep, integrator, cone, "
+    "impratio, noslip_iterations, lookup_points, lookup_interpolation, fidelity) or a gait field "
+    "(actuator_voltage_v, pad_voltage_v, phase_split, reverse, actuator_delay_s)"
+)
+
+
+def _add_design_arguments(parser: argparse.ArgumentParser, *, set_help: str | None = None) -> None:
+    """``--design FILE.toml`` and the repeatable ``--set KEY=VALUE``, as every run command has."""
+    parser.add_argument(
+        "--design",
+        metavar="FILE.toml",
+        help="the robot's design (`bistable-robot design -o FILE.toml` writes one); default the "
+        "calibrated design",
+    )
+    parser.add_argument(
+        "--set",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=set_help or f"an override, repeatable: {OVERRIDE_HELP}",
+    )
+
+
+def _design(args):
+    """The design of ``--design`` (None: the calibrated design)."""
+    if getattr(args, "design", None) is None:
+        return None
+    from bistable_robot.design import load_design
+
+    return load_design(args.design)
+
+
+def _overrides(args) -> dict:
+    """``--set`` as a dict; a key given twice is bad input."""
+    overrides: dict = {}
+    for key, value in args.set:
+        if key in overrides:
+            raise ValueError(f"--set {key} is given twice ({overrides[key]!r} and {value!r})")
+        overrides[key] = value
+    return overrides
+
+
+def _cmd_design(args) -> int:
+    from bistable_robot.atomic import atomic_write, check_writable
+    from bistable_robot.design import calibrated_design
+
+    if args.output:
+        check_writable(args.output, "-o")
+    base = _design(args) or calibrated_design()
+    design = base.replace(_overrides(args))
+    text = design.to_toml()
+    if args.output:
+        atomic_write(args.output, text)
+    if args.show or not args.output:
+        print(text, end="")
+    return 0
+
+
 def _cmd_crawl(args) -> int:
     from bistable_robot.simulator import simulate
 
-    overrides = dict(args.set)
+    overrides = _overrides(args)
     for key in ("bias_m", "timestep", "integrator"):
         if getattr(args, key) is not None:
             overrides[key] = getattr(args, key)
@@ -133,7 +194,12 @@ def _cmd_crawl(args) -> int:
         overrides["fidelity"] = "axis"
     progress = not args.no_progress and sys.stderr.isatty()
     run = simulate(
-        args.scenario, frequency=args.frequency, cycles=args.cycles, progress=progress, **overrides
+        args.scenario,
+        frequency=args.frequency,
+        cycles=args.cycles,
+        progress=progress,
+        design=_design(args),
+        **overrides,
     )
     summary = run.summary
     if args.json:
@@ -226,6 +292,8 @@ def _cmd_render(args) -> int:
         camera=args.camera,
         fast=args.fast,
         progress=not args.no_progress,
+        design=_design(args),
+        **_overrides(args),
     )
     print(
         f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
@@ -268,6 +336,7 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
         "--fast", action="store_true", help="no shadows or reflections (several times faster headless)"
     )
     render.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_design_arguments(render)
     render.set_defaults(run=_cmd_render, func=_cmd_render, interrupted="interrupted; no video written")
     return render
 
@@ -323,6 +392,10 @@ def _cmd_sweep(args) -> int:
         if key in params:
             raise ValueError(f"--param {key} is given twice; list all its values in one: {key}=v1,v2")
         params[key] = values
+    for key, value in _overrides(args).items():  # a fixed override: a parameter of one value
+        if key in params:
+            raise ValueError(f"{key} is given both as --param and as --set")
+        params[key] = [value]
     result = sweep(
         args.scenario,
         args.frequencies,
@@ -331,6 +404,7 @@ def _cmd_sweep(args) -> int:
         workers=args.workers,
         cycles=args.cycles,
         progress=not args.no_progress,
+        design=_design(args),
     )
     print(
         f"sweep {args.scenario}: {result.ran} points run, {result.skipped} skipped (already in the CSV), "
@@ -374,8 +448,9 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="KEY=V1,V2",
-        help=f"an override and its values, repeatable; keys: {', '.join(OVERRIDES)}",
+        help=f"a swept override and its values, repeatable: {OVERRIDE_HELP}",
     )
+    _add_design_arguments(command, set_help=f"a fixed override of every point, repeatable: {OVERRIDE_HELP}")
     command.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     command.add_argument("--cycles", type=int, help="cycles per point (default 3 below 0.5 Hz, else 4)")
     command.add_argument(
@@ -480,14 +555,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
         "its error and cost are in docs/accuracy.md",
     )
-    crawl.add_argument(
-        "--set",
-        type=_override,
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help=f"any other override of simulate(), repeatable; keys: {', '.join(OVERRIDES)}",
-    )
+    _add_design_arguments(crawl)
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     crawl.add_argument(
         "--no-progress", action="store_true", help="no progress bar (shown on a terminal's stderr otherwise)"
@@ -507,6 +575,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"
     )
     validate.set_defaults(run=_cmd_validate)
+
+    design = sub.add_parser(
+        "design",
+        help="print or write the whole robot design as TOML",
+        description="Every physical parameter of the robot and its scenes, SI units, as TOML: the "
+        "calibrated design, or --design FILE.toml, with --set changes. Read back by --design on "
+        "crawl, sweep, render and calibrate (a file read back gives a bit-identical run).",
+    )
+    design.add_argument("--show", action="store_true", help="print the TOML (the default without -o)")
+    design.add_argument("-o", "--output", metavar="FILE.toml", help="write the TOML to this file")
+    _add_design_arguments(design, set_help="a design field and its value, repeatable (dotted or unique leaf)")
+    design.set_defaults(run=_cmd_design)
 
     add_render_command(sub)
     add_sweep_command(sub)

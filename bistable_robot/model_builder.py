@@ -27,6 +27,7 @@ options; the ``axis`` fidelity replaces the frame's free joint by a slide along 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import mujoco
 
@@ -53,16 +54,25 @@ def build_model(
     settings: SimSettings,
     *,
     shuttle_range_m: tuple[float, float] | None = None,
+    builtin: bool = False,
 ) -> mujoco.MjModel:
     """Compile the scene file ``path`` with ``design``'s numbers and ``settings``' options.
 
     Args:
-        path: A scene of ``models/`` (it includes robot.xml or robot_builtin.xml).
+        path: A scene of ``models/`` (it includes robot.xml).
         design: The robot.
         settings: Timestep, integrator, contact options (None: the scene's) and fidelity.
         shuttle_range_m: ``shuttle_slide``'s range (m), the links' stops; None: the file's.
+        builtin: Include ``robot_builtin.xml`` instead (a built-in servo on the shuttle, lag-free
+            pads: steps without callbacks, for the model tests and the step-rate baseline).
     """
-    spec = mujoco.MjSpec.from_file(str(path))
+    path = Path(path)
+    if builtin:
+        text = path.read_text().replace('file="robot.xml"', 'file="robot_builtin.xml"')
+        include = {p.name: p.read_bytes() for p in path.parent.glob("*.xml")}
+        spec = mujoco.MjSpec.from_string(text, include=include)
+    else:
+        spec = mujoco.MjSpec.from_file(str(path))
     _set_pads(spec, design)
     _set_bodies(spec, design)
     mu = design.substrates.substrate(scene_substrate(spec)).friction_coefficient

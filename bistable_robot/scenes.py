@@ -49,7 +49,7 @@ FIDELITIES = ("full", "axis")
 (one slide joint instead of the free joint; the pads keep their own vertical slides, so each
 still loads the substrate on its own), for sweeps that need only the speed."""
 
-INTEGRATORS = {"euler": 0, "rk4": 1, "implicit": 2, "implicitfast": 3}
+INTEGRATORS = {"euler": 0, "rk4": 1, "implicit": 2, "implicitfast": 3, "discrete": 4}
 """MuJoCo's integrators by lower-case name (``mujoco.mjtIntegrator`` values; tested equal)."""
 
 CONES = ("pyramidal", "elliptic")
@@ -177,7 +177,7 @@ def run_inputs(
             try:
                 path = RobotDesign.resolve(name)
             except ValueError:
-                raise unknown_name("override", name, [*override_names(), *_leaf_names()]) from None
+                raise unknown_override("override", name) from None
             if path in changes:
                 raise ValueError(f"design field {path} is given twice ({name!r})")
             changes[path] = value
@@ -195,8 +195,13 @@ def run_inputs(
     return RunInputs(design, settings, run_gait)
 
 
-def _leaf_names() -> list[str]:
-    return [p.rsplit(".", 1)[1] for p in RobotDesign.paths()]
+def unknown_override(kind: str, name) -> ValueError:
+    """The ValueError for an override ``name`` that is none: the nearest name (a leaf name such
+    as ``bias_m`` counts) and all of them."""
+    leaves = [p.rsplit(".", 1)[1] for p in RobotDesign.paths()]
+    near = difflib.get_close_matches(str(name), [*override_names(), *leaves], n=1)
+    hint = f" (did you mean {near[0]!r}?)" if near else ""
+    return ValueError(f"{kind}={name!r} is unknown{hint}; allowed: {sorted(override_names())}")
 
 
 def scene_timestep(scenario: str) -> float:

@@ -41,7 +41,7 @@ import numpy as np
 from bistable_robot import mjcb
 from bistable_robot._checks import require_bool, require_finite
 from bistable_robot.dea_kernel import ScalarDEA
-from bistable_robot.design import RobotDesign
+from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Voltages
 from bistable_robot.model_builder import build_model
@@ -606,7 +606,8 @@ def simulate(
         sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes, after the first
         cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began; the
         largest drop below the highest point reached), ``cycles``, ``timestep``,
-        ``integrator`` and ``overrides`` (the settings that differ from the defaults).
+        ``integrator``, ``overrides`` (as given), ``design_changes`` (``{path: value}`` where
+        the design run differs from the calibrated one) and ``design_sha256`` (its digest).
 
         ``fell`` (always present): the robot left its substrate, by the one test of
         :meth:`Simulator.off_substrate`, which runs after every step; the run then stops,
@@ -699,5 +700,8 @@ def simulate(
             "timestep": dt,
             "integrator": sim.settings_text().rsplit(" ", 1)[1],
             "overrides": dict(overrides),
+            # The design run, as its changes from the calibrated one and its identity.
+            "design_changes": sim.design.changes_from(calibrated_design()),
+            "design_sha256": sim.design.digest,
         }
     return Run(np.array(times), np.array(xs), np.array(us), np.array(levels), summary)

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import dataclasses
 import itertools
 import math
 import multiprocessing
@@ -43,7 +42,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bistable_robot.atomic import check_writable
-from bistable_robot.scenes import GAIT_OVERRIDES, OVERRIDES, SCENARIOS, unknown_name
+from bistable_robot.design import RobotDesign
+from bistable_robot.scenes import SCENARIOS, override_names, unknown_name, unknown_override
 from bistable_robot.sweep_plot import plot_sweep
 from bistable_robot.sweep_store import RESULT_COLUMNS, SweepStore, is_failed, point_key, run_key
 
@@ -117,7 +117,7 @@ def stop_executor(executor: cf.ProcessPoolExecutor) -> None:
 # --- the worker -----------------------------------------------------------------------------
 
 
-def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int) -> dict:
+def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int, design=None) -> dict:
     """Run one grid point and return its row (a dict of
     :data:`~bistable_robot.sweep_store.BASE_COLUMNS`, the parameters and
     :data:`~bistable_robot.sweep_store.RESULT_COLUMNS`). Runs in a worker: imports the simulator
@@ -133,7 +133,7 @@ def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int) -> 
     started = time.perf_counter()
     row = {"scenario": scenario, "frequency_hz": frequency_hz, **params}
     try:
-        summary = simulate(scenario, frequency=frequency_hz, cycles=cycles, **params).summary
+        summary = simulate(scenario, frequency=frequency_hz, cycles=cycles, design=design, **params).summary
     except SimulationError as error:
         row |= {"cycles": cycles, "error": " ".join(str(error).split())}
     else:
@@ -151,31 +151,14 @@ def _plain(value):
     return value.item() if hasattr(value, "item") and not isinstance(value, str) else value
 
 
-def _check_point(scenario: str, frequency_hz: float, params: dict, scene_dt: float) -> None:
+def _check_point(scenario: str, frequency_hz: float, params: dict, design) -> None:
     """Raise the ValueError a point's simulate() would raise, without running it."""
-    from bistable_robot.calibration import calibrated_mechanism, calibrated_pad
-    from bistable_robot.gait import Gait
-    from bistable_robot.simulator import INTEGRATORS
+    from bistable_robot.scenes import run_inputs
 
-    Gait(frequency_hz=frequency_hz, **{k: v for k, v in params.items() if k in GAIT_OVERRIDES})
-    if "bias_m" in params:
-        calibrated_mechanism(params["bias_m"])
-    lags = {k: params[f"pad_{k}"] for k in ("engage_time_s", "release_time_s") if f"pad_{k}" in params}
-    if lags:
-        dataclasses.replace(calibrated_pad(), **lags)
-    dt = params.get("timestep", scene_dt)
-    if isinstance(dt, bool) or not isinstance(dt, int | float) or not (math.isfinite(dt) and 0 < dt <= 0.01):
-        raise ValueError(f"timestep={dt!r} is outside the allowed range (0, 0.01] s")
-    if "integrator" in params and str(params["integrator"]).lower() not in INTEGRATORS:
-        raise unknown_name("integrator", params["integrator"], INTEGRATORS)
-    if 1.0 / frequency_hz < MIN_STEPS_PER_CYCLE * dt:
-        raise ValueError(
-            f"frequency={frequency_hz!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
-            f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
-        )
+    run_inputs(scenario, frequency=frequency_hz, design=design, overrides=params)
 
 
-def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[float, dict, int]]]:
+def _grid(scenario, frequencies, params, cycles, design) -> tuple[list[str], list[tuple[float, dict, int]]]:
     """Validate the whole grid; return the parameter names and the points (frequency, params, cycles)."""
     if scenario not in SCENARIOS:
         raise unknown_name("scenario", scenario, SCENARIOS)
@@ -194,8 +177,11 @@ def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[
         raise ValueError(f"params={params!r} must be a dict of override name -> list of values")
     names, value_lists = list(params), {}
     for name in names:
-        if name not in OVERRIDES:
-            raise unknown_name("param", name, OVERRIDES)
+        if name not in override_names():
+            try:
+                RobotDesign.resolve(name)  # a unique leaf name of the design (bias_m) is fine
+            except ValueError:
+                raise unknown_override("param", name) from None
         values = params[name]
         if isinstance(values, str | bytes) or not isinstance(values, Iterable):
             raise ValueError(f"param {name}={values!r} must be a non-empty list of values")
@@ -204,11 +190,6 @@ def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[
             raise ValueError(f"param {name}={values!r} must be a non-empty list of values")
     if cycles is not None and (isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2):
         raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
-
-    from bistable_robot import mjcb
-    from bistable_robot.simulator import scene_path
-
-    scene_dt = float(mjcb.load_model(scene_path(scenario)).opt.timestep)
     points, seen = [], set()
     for f in frequencies:
         for combo in itertools.product(*(value_lists[n] for n in names)):
@@ -218,7 +199,7 @@ def _grid(scenario, frequencies, params, cycles) -> tuple[list[str], list[tuple[
                 continue
             seen.add(key)
             try:
-                _check_point(scenario, float(f), point, scene_dt)
+                _check_point(scenario, float(f), point, design)
             except ValueError as error:
                 where = ", ".join(f"{k}={v!r}" for k, v in point.items())
                 raise ValueError(
@@ -257,6 +238,7 @@ def sweep(
     cycles: int | None = None,
     progress: bool = True,
     plot: bool = True,
+    design=None,
 ) -> SweepResult:
     """:func:`run_sweep`, returning a :class:`SweepResult` (counts and paths) instead of the rows."""
     from tqdm import tqdm
@@ -271,8 +253,10 @@ def sweep(
             raise ValueError("workers applies to the default executor only; size your executor instead")
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers={workers!r} must be an integer >= 1")
-    names, points = _grid(scenario, frequencies, params, cycles)
-    keys = [run_key(scenario, freq, point, n) for freq, point, n in points]
+    if design is not None and not isinstance(design, RobotDesign):
+        raise ValueError(f"design={design!r} must be a RobotDesign (bistable_robot.design)")
+    names, points = _grid(scenario, frequencies, params, cycles, design)
+    keys = [run_key(scenario, freq, point, n, design) for freq, point, n in points]
     store = SweepStore(output, names)
     wanted = set(keys)
     done = {r["run_key"]: r for r in store.rows if r["run_key"] in wanted}
@@ -297,7 +281,7 @@ def sweep(
 
     try:
         for (freq, point, n), key in todo:
-            future = executor.submit(run_point, scenario, freq, point, n)
+            future = executor.submit(run_point, scenario, freq, point, n, design)
             keys_of[future] = key
             pending.add(future)
             # Rows of points already finished go out now: an executor that runs calls at
@@ -345,14 +329,17 @@ def run_sweep(
     workers: int | None = None,
     cycles: int | None = None,
     progress: bool = True,
+    design=None,
 ) -> list[dict]:
     """Run ``simulate(scenario)`` over ``frequencies x product(params values)`` and write a CSV and a PNG.
 
     Args:
         scenario: A name of :data:`~bistable_robot.scenes.SCENARIOS`.
         frequencies: Gait frequencies (Hz), each finite and > 0.
-        params: Override name (:data:`~bistable_robot.scenes.OVERRIDES`) -> list of values, e.g.
-            ``{"bias_m": [0.004, 0.0045]}`` (m); None for frequency alone.
+        params: Override name (a design field, dotted or a unique leaf name, a
+            :class:`~bistable_robot.scenes.SimSettings` or gait field) -> list of values, e.g.
+            ``{"mechanism.link_width_m": [3e-4, 4e-4]}`` or ``{"bias_m": [0.004, 0.0045]}``
+            (m); None for frequency alone.
         output: Path of the ``.csv``, in an existing writable folder (checked first). Its rows
             are kept; a point whose :func:`~bistable_robot.sweep_store.run_key` is in it is
             skipped, one with a stale row runs again and its new row replaces the stale one. The
@@ -362,6 +349,8 @@ def run_sweep(
         workers: Processes of the default executor (default ``os.cpu_count()``).
         cycles: Cycles per point (>= 2, the first left out); default :func:`default_cycles`.
         progress: Show a tqdm progress bar (stderr).
+        design: The base :class:`~bistable_robot.design.RobotDesign` of every point (the
+            params change it); default the calibrated design. Part of every point's run key.
 
     Returns:
         One dict per grid point, in grid order (frequency-major), with
@@ -383,4 +372,5 @@ def run_sweep(
         workers=workers,
         cycles=cycles,
         progress=progress,
+        design=design,
     ).rows

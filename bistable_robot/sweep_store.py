@@ -11,7 +11,6 @@ stale and stays until its replacement is written, then is dropped in the same at
 from __future__ import annotations
 
 import csv
-import functools
 import hashlib
 import io
 import json
@@ -117,20 +116,13 @@ def point_key(scenario: str, frequency_hz, params: Mapping) -> tuple:
     return (scenario, _norm(frequency_hz), tuple((name, _norm(params[name])) for name in sorted(params)))
 
 
-@functools.cache
-def _calibration_sha256() -> str:
-    """sha256 (hex) of ``bistable_robot/data/calibration.json``: the design, until a design object exists."""
-    from importlib.resources import files
-
-    return hashlib.sha256(files("bistable_robot").joinpath("data/calibration.json").read_bytes()).hexdigest()
-
-
-def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int) -> str:
+def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int, design=None) -> str:
     """The identity of a point's result: 16 hex digits of the sha256 of a canonical JSON of every
     input that changes it (scenario, frequency in Hz, each parameter value, cycles, the package
-    version and the calibration data). A row is reused only if its ``run_key`` is the point's;
-    anything new that changes results (a ``RobotDesign``) is added here and nowhere else."""
+    version and the base design's digest, which holds the calibration). A row is reused only if
+    its ``run_key`` is the point's."""
     from bistable_robot import __version__
+    from bistable_robot.design import calibrated_design
 
     inputs = {
         "scenario": scenario,
@@ -138,7 +130,7 @@ def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int) -> str:
         "params": {name: _norm(value) for name, value in params.items()},
         "cycles": int(cycles),
         "version": __version__,
-        "calibration_sha256": _calibration_sha256(),
+        "design_sha256": (calibrated_design() if design is None else design).digest,
     }
     canonical = json.dumps(inputs, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(canonical.encode()).hexdigest()[:16]

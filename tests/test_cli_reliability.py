@@ -30,6 +30,7 @@ from bistable_robot import sweep as sw
 from bistable_robot import sweep_store as store
 from bistable_robot.atomic import atomic_write
 from bistable_robot.cli import EXIT_FAILED, main
+from bistable_robot.design import calibrated_design
 from bistable_robot.sweep_plot import plot_data
 
 HP = "horizontal-paper"
@@ -104,8 +105,9 @@ def test_run_key_changes_with_every_input_and_only_with_them(monkeypatch):
     monkeypatch.setattr(bistable_robot, "__version__", "99.0")
     changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
     monkeypatch.undo()
-    monkeypatch.setattr(store, "_calibration_sha256", lambda: "0" * 64)
-    changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
+    other_design = calibrated_design().replace({"pads.release_time_s": 0.1})
+    changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2, other_design))
+    assert store.run_key(HP, 1.0, {"bias_m": 0.004}, 2, calibrated_design()) == key
     assert len({key, *changed}) == 1 + len(changed)
 
 

@@ -6,6 +6,7 @@ the same scene with ``robot.xml`` swapped for ``robot_builtin.xml`` (``_load``).
 """
 
 import json
+import math
 from importlib import resources
 
 import mujoco
@@ -13,7 +14,10 @@ import numpy as np
 import pytest
 
 from bistable_robot import models
+from bistable_robot.design import calibrated_design
+from bistable_robot.model_builder import build_model
 from bistable_robot.pad import substrate
+from bistable_robot.scenes import SimSettings
 
 SCENES = [
     "horizontal-paper",
@@ -37,13 +41,10 @@ def _calibration():
 
 
 def _load(scene: str, builtin: bool = True) -> mujoco.MjModel:
-    """Compile ``scene-<scene>.xml``; with ``builtin`` the shuttle gets the position servo."""
+    """``scene-<scene>.xml`` built for the calibrated design; with ``builtin`` the shuttle gets
+    the position servo (no callbacks needed)."""
     path = models.MODELS_DIR / f"scene-{scene}.xml"
-    if not builtin:
-        return mujoco.MjModel.from_xml_path(str(path))
-    assets = {p.name: p.read_bytes() for p in models.MODELS_DIR.glob("*.xml")}
-    text = path.read_text().replace('file="robot.xml"', 'file="robot_builtin.xml"')
-    return mujoco.MjModel.from_xml_string(text, assets)
+    return build_model(path, calibrated_design(), SimSettings(), builtin=builtin)
 
 
 def _home(model: mujoco.MjModel) -> mujoco.MjData:
@@ -144,11 +145,13 @@ def test_contact_options():
 def test_robot_mass_is_paper_value():
     model = _load("horizontal-acrylic")
     robot = model.body_subtreemass[model.body("frame").id]
-    assert robot == pytest.approx(ROBOT_MASS_KG, rel=0.01)
+    assert robot == pytest.approx(ROBOT_MASS_KG, rel=1e-12)  # the frame takes the rest
+    # Each pad is its 25 mm x 0.028 mm polyimide disc (19.5 mg); the shuttle 8 x 8 x 1 mm PETG.
+    pad_mass = 1420.0 * math.pi * 0.0125**2 * 0.028e-3
     moving = model.body_subtreemass[model.body("shuttle").id]
-    assert moving == pytest.approx(0.1e-3, rel=1e-9)
+    assert moving == pytest.approx(80e-6 + pad_mass, rel=1e-9)
     for pad in PADS:
-        assert model.body_mass[model.body(pad).id] == pytest.approx(20e-6, rel=1e-9)
+        assert model.body_mass[model.body(pad).id] == pytest.approx(pad_mass, rel=1e-9)
 
 
 def test_payload_scene_mass():
