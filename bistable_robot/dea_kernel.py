@@ -35,6 +35,7 @@ class ScalarDEA:
         self._mu_a, self._j_a = material.shear_modulus_a_pa, material.locking_a
         self._mu_b, self._j_b = material.shear_modulus_b_pa, material.locking_b
         self._rate_scale = material.shear_modulus_b_pa / (6.0 * material.viscosity_pa_s)
+        self._breakdown = material.breakdown_field_v_per_m
         # The per-step constants in one tuple: one attribute read instead of eight per sector.
         self._constants = (
             self._lp, self._j_a, self._j_b, self._mu_a, self._mu_b, self._lz, self._eps, self._rate_scale
@@ -70,6 +71,14 @@ class ScalarDEA:
         rate_x = xi_x * scale * (2.0 * ex2 - ey2 - ez2)
         rate_y = xi_y * scale * (2.0 * ey2 - ex2 - ez2)
         lam_z = 1.0 / (lp * lam_y)
+        thickness = lz * lam_z  # L_z / (lam_x lam_y)
+        field = voltage / thickness
+        if field >= self._breakdown:
+            raise ValueError(
+                f"the true field {field:.4g} V/m of a sector reached the membrane's breakdown field "
+                f"{self._breakdown:.4g} V/m (at {voltage:g} V on {thickness:.4g} m): the membrane "
+                "breaks down"
+            )
         lam_y2, lam_z2 = lam_y * lam_y, lam_z * lam_z
         i_a = lp * lp + lam_y2 + lam_z2
         short_a = lam_y2 * lp <= 1.0
@@ -83,8 +92,6 @@ class ScalarDEA:
                 f"network A stretched to I1 - 3 = {i_a - 3.0:.6g}, at or beyond its locking "
                 f"limit J = {j_a:g}; the Gent model admits I1 - 3 < J only"
             )
-        thickness = lz * lam_z  # L_z / (lam_x lam_y)
-        field = voltage / thickness
         sigma_y = mu_a / g_a * (lam_y2 - lam_z2) + mu_b / g_b * (ey2 - ez2) - eps * field * field
         tension = thickness * sigma_y
         return (tension if tension > 0.0 else 0.0), rate_x, rate_y

@@ -506,6 +506,8 @@ def resists_past_stable_states(params: MechanismParams, *, axial_stretch: bool, 
     path = _samples(params, axial_stretch)[0]
     d, f = path.displacement_m, path.force_n
     ahead = d > 0.0
+    if ahead.all() or not ahead.any():  # inextensible links have no path before a1
+        return False
     falls = np.flatnonzero(ahead[1:] & (f[:-1] > 0.0) & (f[1:] <= 0.0))
     if not falls.size:
         return False

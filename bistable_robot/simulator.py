@@ -160,6 +160,12 @@ class Simulator:
         inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
         self.scenario, self.design, self.settings = scenario, inputs.design, inputs.settings
         self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
+        if self._links and not self.design.assembly.axial_stretch:
+            raise ValueError(
+                "assembly.axial_stretch=False (inextensible links, the paper's model) has no force past "
+                "the stable states, where the simulator's shuttle stops are; the simulator needs "
+                "axial_stretch=True (the quasi-static bidea and mechanism modules take either)"
+            )
         self.actuator = self.design.bidea(
             lookup_points=self.settings.lookup_points, lookup_interpolation=self.settings.lookup_interpolation
         )

@@ -1,0 +1,91 @@
+"""Every design field reaches the compiled model or the actuator law: changing it changes the
+model's arrays or a short run, and nothing else is needed to make it count."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from bistable_robot.design import RobotDesign, calibrated_design
+from bistable_robot.errors import SimulationError
+from bistable_robot.gait import Voltages
+from bistable_robot.simulator import Simulator
+
+PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
+SWAP = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=0.0, middle_pad=2500.0)  # pads release
+SCENE_OF = {
+    "scene.payload_mass_kg": "vertical-acrylic-payload",
+    "scene.gap_height_m": "gap-acrylic",
+    "substrates.acrylic_friction_coefficient": "horizontal-acrylic",
+    "actuator.bonded_offset_m": "bench-actuator",  # the I-DEA's shuttle offset (no links)
+}
+
+
+def _changed(path: str, value):
+    """Another valid value: 5 % more, the other switch or state, or an offset of 0.5 mm."""
+    if path == "membrane.breakdown_field_v_per_m":
+        return 5e7  # a limit: below the 4 kV field of the run (about 8e7 V/m), so it must trip
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, str):
+        return {"a5": "a1", "a1": "a5"}[value]
+    return value * 1.05 if value else 0.5e-3
+
+
+def _model_arrays(model) -> dict:
+    out = {}
+    for name in dir(model):
+        if not name.startswith("_"):
+            value = getattr(model, name, None)
+            if isinstance(value, np.ndarray):
+                out[name] = value.copy()
+    return out
+
+
+def _run(scenario: str, design, steps: int = 400):
+    """The model's arrays and the trajectory (qpos, act) of a short push, then a pad swap."""
+    links = scenario != "bench-actuator"
+    with Simulator(scenario, design=design, links=links) as sim:
+        arrays = _model_arrays(sim.model)
+        trajectory = []
+        for k in range(steps):
+            sim.step(PUSH if k < steps // 2 else SWAP)
+            trajectory.append(np.concatenate([sim.data.qpos, sim.data.act]))
+    return arrays, np.array(trajectory)
+
+
+@pytest.mark.parametrize("path", RobotDesign.paths())
+def test_changing_a_design_field_changes_the_model_or_the_run(path):
+    base = calibrated_design()
+    scenario = SCENE_OF.get(path, "horizontal-paper")
+    changed = base.replace({path: _changed(path, base.get(path))})
+    arrays, trajectory = _run(scenario, base)
+    if path == "membrane.breakdown_field_v_per_m":
+        with pytest.raises(SimulationError, match="breakdown field"):
+            _run(scenario, changed)
+        return
+    if path == "assembly.axial_stretch":  # inextensible links: refused, and said why
+        with pytest.raises(ValueError, match="simulator needs axial_stretch=True"):
+            _run(scenario, changed)
+        return
+    arrays2, trajectory2 = _run(scenario, changed)
+    model_changed = [k for k in arrays if not np.array_equal(arrays[k], arrays2[k], equal_nan=True)]
+    assert model_changed or not np.array_equal(trajectory, trajectory2), path
+
+
+def test_the_builder_sets_the_designs_numbers_into_the_model():
+    """The numbers themselves, not only that they change something."""
+    design = calibrated_design().replace({"pads.diameter_m": 20e-3, "scene.gap_height_m": 5e-3})
+    with Simulator("gap-acrylic", design=design) as sim:
+        m = sim.model
+        pad = m.body("pad_front").id
+        assert m.body_mass[pad] == pytest.approx(design.pads.mass_kg, rel=1e-12)
+        half = m.geom_size[m.geom("pad_front_geom").id]
+        assert (2 * half[0]) ** 2 == pytest.approx(np.pi * 0.01**2, rel=1e-12)  # the disc's area
+        gain = m.actuator_gainprm[m.actuator("pad_front_adhesion").id, 0]
+        assert gain == design.pads.ea_force_at_reference_n
+        mu = m.pair_friction[m.pair("pad_middle_contact").id, :2]
+        np.testing.assert_array_equal(mu, design.substrates.acrylic_friction_coefficient)
+        ceiling = m.geom("ceiling").id
+        mujoco.mj_forward(m, sim.data)
+        assert sim.data.geom_xpos[ceiling, 2] - m.geom_size[ceiling, 2] == pytest.approx(5e-3, abs=1e-12)
+        assert m.body_subtreemass[m.body("frame").id] == pytest.approx(design.bodies.robot_mass_kg, rel=1e-12)
