@@ -1,8 +1,14 @@
-"""The main job until the crawl simulation lands: the three force laws, their numbers, a figure.
+"""Figures and tables of the calibrated model's quasi-static force laws, beside the paper's.
 
-:func:`force_laws_report` evaluates the calibrated model (mechanism force for both biases of
-the paper, actuator output force at 4 kV, pad capacity against voltage), writes every plotted
-number to a CSV, draws the PNG from those numbers only, and returns a summary.
+One function per product; every number in SI units (m, N, V) unless a key or a line says mm/mN:
+
+- :func:`force_laws_report`: the figure of the three force laws (mechanism force F_M for both
+  biases of the paper, actuator output force at 4 kV, pad capacity against voltage), drawn from
+  the CSV of every plotted number it writes first (``bistable-robot forces``).
+- :func:`bidea_prediction`: one Bi-DEA's step numbers at any voltage (``bistable-robot bidea``).
+- :func:`bidea_predictions`: the Bi-DEA and I-DEA table beside the paper, with the
+  stroke-voltage curves and two sensitivities of the assembly; :func:`bidea_predictions_markdown`
+  is its table as text. ``scripts/bidea_predictions.py`` writes both to ``docs/``.
 """
 
 from __future__ import annotations
@@ -12,17 +18,42 @@ from pathlib import Path
 
 import numpy as np
 
-from bistable_robot import bidea, dea, pad
+from bistable_robot import __version__, bidea, dea, pad
 from bistable_robot.calibration import (
+    DATA,
     calibrated_bidea,
     calibrated_elastomer,
     calibrated_geometry,
     calibrated_pad,
     calibrated_substrate,
 )
+from bistable_robot.errors import NoEquilibriumError
 
 BIASES_M = (4e-3, 4.5e-3)
+"""The two shuttle biases h (m) of the paper's robot."""
+
 ACTUATOR_VOLTAGE_V = 4000.0
+"""The paper's actuator test voltage (V): the Sector II step of Figs. 6a and 6c."""
+
+STROKE_CURVE_VOLTAGES_V = (1000.0, 2000.0, 3000.0, 3500.0, 4000.0)
+"""Step voltages (V) of the stroke-voltage curves of :func:`bidea_predictions` (Fig. 6a)."""
+
+PAPER = {
+    "stroke_4kv_h4": DATA["bidea_stroke_4kv_h4"].value,
+    "stroke_4kv_h4.5": 6.71e-3,
+    "max_force_h4": 0.400,
+    "max_force_h4.5": 0.630,
+    "idea_stroke_4kv": DATA["idea_stroke_4kv"].value,
+    "idea_max_force": DATA["idea_max_force_4kv"].value,
+}
+"""The paper's numbers (m, N) in the table of :func:`bidea_predictions`, by row id; the ones
+fitted come from :data:`~bistable_robot.calibration.DATA`, the rest are Figs. 6a and 6c."""
+
+CALIBRATION_IDS = {"idea_stroke_4kv", "idea_max_force", "stroke_4kv_h4"}
+"""Rows of :func:`bidea_predictions` whose paper number was used to fit a parameter."""
+
+
+# --- the force-law figure -------------------------------------------------------------------
 
 
 def force_law_rows() -> tuple[list[dict], list[str]]:
@@ -129,16 +160,32 @@ def force_laws_report(output_dir: str | Path) -> dict:
     return {"lines": lines, "csv": str(csv_path), "figure": str(png_path)}
 
 
+# --- the Bi-DEA numbers ---------------------------------------------------------------------
+
+
+def _step(actuator: bidea.BiDEA, voltage_v: float) -> tuple[float, float, float, float]:
+    """A Sector II step of ``voltage_v`` (V) from rest: the stroke (m), the maximum output force
+    (N) and where it is (m), and where the shuttle rests (m) once the voltage is switched off.
+
+    Raises:
+        NoEquilibriumError: The membrane has no equilibrium at ``voltage_v`` (pull-in).
+    """
+    stroke = bidea.step_stroke(actuator, voltage_v)
+    force, where = bidea.max_output_force(actuator, voltage_v)
+    return stroke, force, where, bidea.settle(actuator, stroke, 0.0, 0.0)
+
+
 def bidea_prediction(bias_m: float, voltage_v: float, *, bonded_state: str = "a5") -> dict:
     """Quasi-static Bi-DEA numbers at one Sector II step voltage, calibrated model (SI units).
 
     Stroke, maximum output force and where, the I-DEA stroke at the same voltage, and where
     the shuttle comes to rest when the voltage is switched off after the stroke.
+
+    Raises:
+        NoEquilibriumError: No equilibrium at ``voltage_v``, or no snap-through voltage.
     """
     actuator = calibrated_bidea(bias_m, bonded_state=bonded_state)
-    stroke = bidea.step_stroke(actuator, voltage_v)
-    force, where = bidea.max_output_force(actuator, voltage_v)
-    rest = bidea.settle(actuator, stroke, 0.0, 0.0)
+    stroke, force, where, rest = _step(actuator, voltage_v)
     return {
         "bias_m": bias_m,
         "voltage_v": voltage_v,
@@ -153,3 +200,113 @@ def bidea_prediction(bias_m: float, voltage_v: float, *, bonded_state: str = "a5
             voltage_v, material=actuator.material, geometry=calibrated_geometry()
         ),
     }
+
+
+def _stroke_or_reason(actuator: bidea.BiDEA, voltage_v: float) -> float | str:
+    """The step stroke (m), or why there is none: a table of a curve keeps its other points."""
+    try:
+        return bidea.step_stroke(actuator, voltage_v)
+    except NoEquilibriumError as error:
+        return f"no equilibrium ({error.reason})"
+
+
+def _snap_voltage_or_reason(actuator: bidea.BiDEA) -> float | str:
+    """:func:`~bistable_robot.bidea.snap_through_voltage` (V), or why there is none."""
+    try:
+        return bidea.snap_through_voltage(actuator)
+    except NoEquilibriumError as error:
+        return f"none ({error.reason} first)"
+
+
+def _actuator_numbers(actuator: bidea.BiDEA) -> dict:
+    """One Bi-DEA's mechanism, its step at 4 kV and its stroke-voltage curve (SI units)."""
+    stroke, force, where, rest = _step(actuator, ACTUATOR_VOLTAGE_V)
+    eq = actuator.equilibria
+    return {
+        "bias_m": actuator.mechanism.bias_m,
+        "link_width_m": actuator.mechanism.link_width_m,
+        "bonded_state": actuator.bonded_state,
+        "axial_stretch": actuator.axial_stretch,
+        "mechanism_a5_m": eq["a5_m"],
+        "mechanism_unstable_m": eq["unstable_m"],
+        "mechanism_peak_force_n": eq["peak_force_n"],
+        "mechanism_negative_peak_force_n": eq["negative_peak_force_n"],
+        "stroke_4kv_m": stroke,
+        "max_force_4kv_n": force,
+        "max_force_at_m": where,
+        "voltage_off_rest_m": rest,
+        "snap_through_voltage_v": _snap_voltage_or_reason(actuator),
+        "stroke_vs_voltage_m": {f"{v:g}": _stroke_or_reason(actuator, v) for v in STROKE_CURVE_VOLTAGES_V},
+    }
+
+
+def bidea_predictions() -> dict:
+    """The quasi-static Bi-DEA and I-DEA numbers of the calibrated model beside the paper's.
+
+    Returns:
+        A JSON-ready record: ``package_version``; ``settings``; ``table``, one row per number of
+        the paper (``id``, ``quantity``, ``unit``, ``paper`` and ``model`` in that unit, ``kind``
+        calibration (:data:`CALIBRATION_IDS`) or prediction, ``rel_error`` = model / paper - 1);
+        ``idea``, the I-DEA's stroke and blocked force at 4 kV, stroke curve and pull-in voltage;
+        ``bidea``, each bias's :func:`_actuator_numbers` (keys ``h4``, ``h4.5``); ``sensitivity``,
+        the same with inextensible links and with the membrane bonded at a1.
+    """
+    material, geometry = calibrated_elastomer(), calibrated_geometry()
+    idea = {
+        "stroke_4kv_m": dea.step_displacement(ACTUATOR_VOLTAGE_V, material=material, geometry=geometry),
+        "max_force_n": float(dea.output_force(0.0, ACTUATOR_VOLTAGE_V, material=material, geometry=geometry)),
+        "stroke_vs_voltage_m": {
+            f"{v:g}": dea.step_displacement(v, material=material, geometry=geometry)
+            for v in STROKE_CURVE_VOLTAGES_V
+        },
+        "pull_in_voltage_v": dea.pull_in_voltage(material=material, geometry=geometry),
+    }
+    model = {f"h{h * 1e3:g}": _actuator_numbers(calibrated_bidea(h)) for h in BIASES_M}
+    sensitivity = {
+        f"{name} h{h * 1e3:g}": _actuator_numbers(calibrated_bidea(h, **change))
+        for name, change in (
+            ("inextensible links", {"axial_stretch": False}),
+            ("bonded at a1", {"bonded_state": "a1"}),
+        )
+        for h in BIASES_M
+    }
+    rows = (
+        ("idea_stroke_4kv", "I-DEA stroke at 4 kV", "mm", idea["stroke_4kv_m"]),
+        ("idea_max_force", "I-DEA maximum force at 4 kV", "mN", idea["max_force_n"]),
+        ("stroke_4kv_h4", "Bi-DEA h=4 mm stroke at 4 kV", "mm", model["h4"]["stroke_4kv_m"]),
+        ("stroke_4kv_h4.5", "Bi-DEA h=4.5 mm stroke at 4 kV", "mm", model["h4.5"]["stroke_4kv_m"]),
+        ("max_force_h4", "Bi-DEA h=4 mm maximum force", "mN", model["h4"]["max_force_4kv_n"]),
+        ("max_force_h4.5", "Bi-DEA h=4.5 mm maximum force", "mN", model["h4.5"]["max_force_4kv_n"]),
+    )
+    table = [
+        {
+            "id": key,
+            "quantity": quantity,
+            "unit": unit,
+            # Both units are thousandths of the SI ones (mm, mN).
+            "paper": PAPER[key] * 1e3,
+            "model": value * 1e3,
+            "kind": "calibration" if key in CALIBRATION_IDS else "prediction",
+            "rel_error": value / PAPER[key] - 1.0,
+        }
+        for key, quantity, unit, value in rows
+    ]
+    return {
+        "package_version": __version__,
+        "settings": {"membrane": "relaxed quasi-static", "step": "Sector II, from rest"},
+        "table": table,
+        "idea": idea,
+        "bidea": model,
+        "sensitivity": sensitivity,
+    }
+
+
+def bidea_predictions_markdown(table: list[dict]) -> str:
+    """The ``table`` of :func:`bidea_predictions` as a Markdown table (3 significant digits)."""
+    lines = ["| id | quantity | paper | model | kind | rel. error |", "|---|---|---|---|---|---|"]
+    for r in table:
+        lines.append(
+            f"| `{r['id']}` | {r['quantity']} ({r['unit']}) | {r['paper']:.3g} | {r['model']:.3g} "
+            f"| {r['kind']} | {r['rel_error']:+.1%} |"
+        )
+    return "\n".join(lines) + "\n"
