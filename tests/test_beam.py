@@ -240,3 +240,24 @@ def test_solve_link_errors():
         beam.solve_link(1e-3, 0.0, length=-1.0, bending_stiffness=1e-5)
     with pytest.raises(ValueError, match="bending_stiffness"):
         beam.solve_link(1e-3, 0.0, length=1.0, bending_stiffness=0.0)
+
+
+def test_end_xy_is_point_symmetric_end_on_floats():
+    """The root finders' float copy of the guided end against the function it copies: bit-equal
+    to its float path (the same operations in the same order), and within 1e-14 L of its numpy
+    path (numpy's sin, cos, hypot may round a last bit differently from math's), over both
+    branches, moduli from near 0 to near 1 (v = log(kc/k) in [-12, 12] and the clamp at
+    beam._V_MIN), half-widths on both sides of pi/2 (the complete integrals' term) and three
+    axial compliances (inextensible, the calibrated link's ~1e-5, a stubby 1e-2)."""
+    rng = np.random.default_rng(7)
+    v = np.concatenate([rng.uniform(-12.0, 12.0, 400), [-400.0, beam._V_MIN, -1e-12, 0.0, 1e-12]])
+    w = np.concatenate([rng.uniform(1e-6, 2.0 * math.pi - 1e-6, 400), [0.5, 1.0, math.pi / 2, 3.0, 5.0]])
+    for sign in (1.0, -1.0):
+        for rho in (0.0, 1.27e-5, 1e-2):
+            points = [(float(a), float(b)) for a, b in zip(v, w, strict=True)]
+            copy = np.array([beam._end_xy(a, b, sign, rho) for a, b in points])
+            floats = [beam.point_symmetric_end(a, b, sign, rho) for a, b in points]
+            np.testing.assert_array_equal(copy, [[r["x"], r["y"]] for r in floats])
+            arrays = beam.point_symmetric_end(v, w, sign, rho)
+            np.testing.assert_allclose(copy[:, 0], arrays["x"], rtol=0.0, atol=1e-14)
+            np.testing.assert_allclose(copy[:, 1], arrays["y"], rtol=0.0, atol=1e-14)

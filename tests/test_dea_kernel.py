@@ -1,11 +1,14 @@
 """The scalar kernel is the vectorised DEA model, to round-off, including its edge cases."""
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bistable_robot import dea
+from bistable_robot.calibration import calibrated_bidea, calibrated_elastomer, calibrated_geometry
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.elastomer import Elastomer
@@ -57,3 +60,56 @@ def test_wrinkled_sector_and_blocked_force_agree():
         / MATERIAL.prestretched_thickness_m
     )
     assert force == pytest.approx(expected, rel=1e-12)
+
+
+CALIBRATED = calibrated_elastomer()
+GRID_VOLTAGES_V = list(itertools.product((0.0, 2500.0, 6000.0), repeat=2))
+"""Sector I and II voltages (V): off, mid-range, and past the pull-in (tension clipped to 0)."""
+
+
+def _grid_states(geometry):
+    """(u, xi) over the travel and around the relaxed state: every sector stretched and
+    shortened (wrinkled), network B ahead of and behind its spring, some past a Gent locking."""
+    lp = CALIBRATED.prestretch
+    us = np.linspace(-0.9 * geometry.sector_length_ii_m, 0.9 * geometry.sector_length_i_m, 9)
+    xis = itertools.product(*[[lp * f for f in (0.8, 1.0, 1.25)]] * 4)
+    return list(itertools.product(us, xis))
+
+
+@pytest.mark.parametrize(
+    "geometry", [calibrated_bidea(4e-3).membrane_geometry, calibrated_geometry()], ids=["bidea", "idea"]
+)
+def test_kernel_equals_vectorised_model_on_a_grid_of_states(geometry):
+    """The simulator's two kernels (calibrated membrane, on the Bi-DEA and on the bare frame)
+    against dea.dea_force / dea.internal_rates at every point of a grid, relative 1e-12.
+
+    F_D = w (N_I - N_II) and each rate are differences of larger terms that may cancel (equal
+    sectors, network B at rest), so "relative" is to those terms: w max(N_I, N_II) for the
+    force, and for a rate its own size or the material's rate unit mu_B / (6 eta), whichever
+    is larger."""
+    kernel = ScalarDEA(CALIBRATED, geometry)
+    rate_unit = CALIBRATED.shear_modulus_b_pa / (6.0 * CALIBRATED.viscosity_pa_s)
+    compared = wrinkled = refused = 0
+    for u, xi in _grid_states(geometry):
+        state = np.array(xi)
+        for v_i, v_ii in GRID_VOLTAGES_V:
+            try:
+                ref_rates = dea.internal_rates(u, state, CALIBRATED, geometry)
+                ref_force = float(dea.dea_force(u, v_i, v_ii, state, CALIBRATED, geometry))
+                n_i, n_ii = dea.sector_tensions(u, v_i, v_ii, state, CALIBRATED, geometry)
+            except ValueError as error:  # a locked network: the kernel must refuse the state too
+                assert "locking" in str(error)
+                with pytest.raises(ValueError, match="locking"):
+                    kernel.force_and_rates(u, v_i, v_ii, xi)
+                refused += 1
+                continue
+            force, *rates = kernel.force_and_rates(u, v_i, v_ii, xi)
+            where = (u, xi, v_i, v_ii)
+            force_scale = max(abs(ref_force), geometry.electrode_width_m * max(n_i, n_ii))
+            assert abs(force - ref_force) <= 1e-12 * force_scale, where
+            rate_scale = np.maximum(np.abs(ref_rates), rate_unit)
+            assert np.all(np.abs(np.array(rates) - ref_rates) <= 1e-12 * rate_scale), where
+            compared += 1
+            wrinkled += (n_i == 0.0) + (n_ii == 0.0)
+    # The grid reaches every branch: taut and wrinkled sectors, and locked states.
+    assert compared > 5000 and wrinkled > 1000 and refused > 0

@@ -372,3 +372,19 @@ def test_linear_lookup_joins_the_same_nodes_with_a_larger_stated_error():
     assert np.all(np.abs(linear.force(d[d != 0.0]) - direct) <= 2.0 * linear.max_interpolation_error_n + 1e-9)
     with pytest.raises(ValueError, match="interpolation"):
         mech.MechanismLookup.build(NOMINAL, interpolation="quintic")
+
+
+@pytest.mark.parametrize("interpolation", ["cubic", "linear"])
+@pytest.mark.parametrize("axial_stretch", [False, True], ids=["inextensible", "stretch"])
+def test_force_unchecked_equals_force_at_random_points_and_nodes(axial_stretch, interpolation):
+    """The simulator's unchecked copy of the table: bit-equal to force() on floats (the same
+    Horner sums, the cubic one unrolled), and within 1e-15 of the table's largest |F_M| of
+    force() on an array (scipy's PPoly evaluates the cubic its own way), at 500 random
+    points, every node (where the piece changes) and both range ends."""
+    table = mech.MechanismLookup.build(NOMINAL, axial_stretch=axial_stretch, interpolation=interpolation)
+    lo, hi = table.displacement_range
+    d = np.concatenate([np.random.default_rng(3).uniform(lo, hi, 500), table._breaks, [lo, hi]])
+    copy = np.array([table.force_unchecked(float(x)) for x in d])
+    np.testing.assert_array_equal(copy, [table.force(float(x)) for x in d])
+    reference = table.force(d)
+    np.testing.assert_allclose(copy, reference, rtol=0.0, atol=1e-15 * np.max(np.abs(reference)))

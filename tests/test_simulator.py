@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from bistable_robot import bidea
+from bistable_robot import bidea, pad
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Gait, Voltages
-from bistable_robot.simulator import Simulator
+from bistable_robot.simulator import PADS, Simulator
 
 HOLD_FRAME_PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
 
@@ -169,3 +169,31 @@ def test_rollout_on_two_threads_equals_serial_and_the_simulator():
     np.testing.assert_array_equal(serial, expected)
     np.testing.assert_array_equal(threaded, expected)
     assert np.ptp(expected[:, :, shuttle_q]) > 1e-3  # the shuttle snapped within the runs
+
+
+def test_pads_act_dot_is_the_exact_step_rate_of_the_pad_law():
+    """The pads' rate that the shuttle callback writes into act_dot (a float copy of
+    pad.adhesion_level_step_rate: (target - level) (1 - exp(-dt / tau)) / dt, tau the engage
+    time while rising, the release time while falling), read back after mj_forward for each
+    pad rising, falling and at its target, at the scene's timestep and at 1 ms (the factors are
+    remade when the timestep changes). Relative 1e-15: the same arithmetic, math.expm1 against
+    numpy's."""
+    rng = np.random.default_rng(11)
+    with Simulator("horizontal-paper") as sim:
+        model, data = sim.model, sim.data
+        ids = [model.actuator(f"pad_{name}_adhesion").id for name in PADS]
+        addresses = model.actuator_actadr[ids]
+        for dt in (model.opt.timestep, 1e-3):
+            model.opt.timestep = dt
+            for _ in range(12):
+                levels = rng.uniform(0.0, 4.0, len(ids))  # the pads' control range, 0-4
+                # One pad rises, one falls, one sits at its target; which one changes each time.
+                steps = rng.permutation([rng.uniform(0.01, 4.0), -rng.uniform(0.01, 4.0), 0.0])
+                targets = np.clip(levels + steps, 0.0, 4.0)
+                targets[steps == 0.0] = levels[steps == 0.0]
+                data.act[addresses] = levels
+                data.ctrl[ids] = targets
+                mujoco.mj_forward(model, data)
+                expected = pad.adhesion_level_step_rate(levels, targets, dt, sim.pad)
+                np.testing.assert_allclose(data.act_dot[addresses], expected, rtol=1e-15, atol=0.0)
+                assert np.count_nonzero(expected) == np.count_nonzero(targets != levels)
