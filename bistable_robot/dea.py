@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import brentq
@@ -67,10 +67,14 @@ class DEAGeometry:
             toward Sector I (m); it shortens Sector I and lengthens Sector II.
     """
 
-    frame_length_m: float = 50e-3
-    shuttle_length_m: float = 8e-3
-    electrode_width_m: float = 13e-3
-    bonded_offset_m: float = 0.0
+    frame_length_m: float = field(default=50e-3, metadata={"source": "paper, Sec. II-A: 50 mm frame"})
+    shuttle_length_m: float = field(default=8e-3, metadata={"source": "paper, Sec. II-A: 8 mm shuttle"})
+    electrode_width_m: float = field(
+        default=13e-3, metadata={"source": "placeholder between the 8 mm shuttle and the 50 mm frame"}
+    )
+    bonded_offset_m: float = field(
+        default=0.0, metadata={"source": "assumption: the I-DEA's shuttle centred (the Bi-DEA's is derived)"}
+    )
 
     def __post_init__(self):
         require_positive("frame_length_m", self.frame_length_m)

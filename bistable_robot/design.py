@@ -78,7 +78,7 @@ class Substrates:
     """Pad-on-substrate Coulomb friction coefficients (-), one per substrate of the scenes."""
 
     paper_friction_coefficient: float = field(
-        default=0.40, metadata=source("calibrated: EA-pad force on paper, 549 mN at 2.5 kV (Fig. 8)")
+        default=0.40, metadata=source("placeholder until calibrated (the acrylic prior)")
     )
     acrylic_friction_coefficient: float = field(
         default=0.40, metadata=source("literature prior: polymer film on PMMA, 0.3-0.5")

@@ -31,7 +31,7 @@ All functions broadcast over numpy arrays; all quantities are SI.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.constants import epsilon_0
@@ -65,15 +65,21 @@ class Elastomer:
             A constant: the mild rise of E_B as the active sector thins is neglected.
     """
 
-    shear_modulus_a_pa: float = 15e3
-    locking_a: float = 100.0
-    shear_modulus_b_pa: float = 26e3
-    locking_b: float = 100.0
-    viscosity_pa_s: float = 16e3
-    relative_permittivity: float = 4.8
-    unstretched_thickness_m: float = 1e-3
-    prestretch: float = 4.5
-    breakdown_field_v_per_m: float = 2.8e8
+    shear_modulus_a_pa: float = field(default=15e3, metadata={"source": "literature prior: Wang 2016, G_eq"})
+    locking_a: float = field(default=100.0, metadata={"source": "literature prior: FIELD_NOTES, J 100-105"})
+    shear_modulus_b_pa: float = field(
+        default=26e3, metadata={"source": "literature prior: Wang 2016, fastest branch 26.06 kPa"}
+    )
+    locking_b: float = field(default=100.0, metadata={"source": "assumption: J_B = J_A (no datum pins it)"})
+    viscosity_pa_s: float = field(
+        default=16e3, metadata={"source": "literature prior: Wang 2016, branch time 0.607 s with mu_B"}
+    )
+    relative_permittivity: float = field(default=4.8, metadata={"source": "literature prior: Wang 2016"})
+    unstretched_thickness_m: float = field(default=1e-3, metadata={"source": "paper: VHB 4910, 1 mm"})
+    prestretch: float = field(default=4.5, metadata={"source": "paper: pre-stretched 4.5 x 4.5"})
+    breakdown_field_v_per_m: float = field(
+        default=2.8e8, metadata={"source": "literature prior: Huang et al., APL 101, 122905 (2012)"}
+    )
 
     def __post_init__(self):
         require_positive("shear_modulus_a_pa", self.shear_modulus_a_pa)

@@ -40,7 +40,7 @@ import functools
 import itertools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
@@ -72,11 +72,15 @@ class MechanismParams:
         link_span_m: Span of a link across the motion axis, m.
     """
 
-    bias_m: float
-    link_width_m: float = 0.6e-3
-    sheet_thickness_m: float = 1e-3
-    youngs_modulus_pa: float = 2.0e9
-    link_span_m: float = 21e-3
+    bias_m: float = field(metadata={"source": "paper, Sec. II-A: h = 4 or 4.5 mm"})
+    link_width_m: float = field(default=0.6e-3, metadata={"source": "paper, Sec. II-A: 0.6 mm links"})
+    sheet_thickness_m: float = field(default=1e-3, metadata={"source": "paper, Sec. II-A: 1 mm PETG"})
+    youngs_modulus_pa: float = field(
+        default=2.0e9, metadata={"source": "literature prior: PETG datasheets, 1.8-2.1 GPa"}
+    )
+    link_span_m: float = field(
+        default=21e-3, metadata={"source": "paper geometry: (50 mm frame - 8 mm shuttle) / 2"}
+    )
 
     def __post_init__(self):
         span = require_in_range("link_span_m", self.link_span_m, 0.0, 1.0, low_inclusive=False)

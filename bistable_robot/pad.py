@@ -21,7 +21,7 @@ at 2.5 kV and the paper's friction coefficient are then fitted (``scripts/calibr
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -87,14 +87,20 @@ class PadParams:
             film is outside what the paper tested (Fig. 8 goes to 2.5 kV) and breaks down.
     """
 
-    diameter_m: float = 25e-3
-    thickness_m: float = 0.028e-3
-    ea_force_at_reference_n: float = 1.2
-    reference_voltage_v: float = 2500.0
-    voltage_exponent: float = 2.0
-    engage_time_s: float = 0.063
-    release_time_s: float = 0.32
-    max_voltage_v: float = 5000.0
+    diameter_m: float = field(default=25e-3, metadata={"source": "paper, Sec. II-A: 25 mm"})
+    thickness_m: float = field(default=0.028e-3, metadata={"source": "paper, Sec. II-A: 0.028 mm"})
+    ea_force_at_reference_n: float = field(default=1.2, metadata={"source": "placeholder"})
+    reference_voltage_v: float = field(default=2500.0, metadata={"source": "paper, Fig. 8: 2.5 kV"})
+    voltage_exponent: float = field(default=2.0, metadata={"source": "ideal capacitor: F ~ V^2"})
+    engage_time_s: float = field(
+        default=0.063, metadata={"source": "literature prior: geometric mean of 10-400 ms"}
+    )
+    release_time_s: float = field(
+        default=0.32, metadata={"source": "literature prior: geometric mean of 0.1-1 s"}
+    )
+    max_voltage_v: float = field(
+        default=5000.0, metadata={"source": "assumption: twice the highest tested voltage"}
+    )
 
     def __post_init__(self):
         require_in_range("diameter_m", self.diameter_m, 0.0, 0.2, low_inclusive=False)
