@@ -7,9 +7,10 @@ implements ``mu (N + F_EA)`` exactly, tested in ``tests/test_models.py``).
 
 A row's ``kind`` is ``calibration`` if a parameter was fitted to its datum
 (:data:`bistable_robot.calibration.DATA`), ``prediction`` if not, ``trend`` for a qualitative
-claim. ``passed``: a calibration row within :data:`CALIBRATION_TOLERANCE` of its datum (the
-fit is quasi-static; the bench adds dynamics), a prediction within
-:data:`PREDICTION_TOLERANCE`, a trend if the simulated trend holds. Nothing here is tuned.
+claim; the paper's numbers are read from :mod:`bistable_robot.paper`. ``passed``: a
+calibration row within :data:`CALIBRATION_TOLERANCE` of its datum (the fit is quasi-static;
+the bench adds dynamics), a prediction within :data:`PREDICTION_TOLERANCE`, a trend if the
+simulated trend holds. Nothing here is tuned.
 
 The work is a set of independent runs (:data:`RUNS`), done in parallel by any
 ``concurrent.futures.Executor``; rows are then built from their results.
@@ -28,6 +29,7 @@ import numpy as np
 
 from bistable_robot import benches, pad
 from bistable_robot.calibration import DATA, PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
+from bistable_robot.paper import number
 
 CALIBRATION_TOLERANCE = 0.03
 """Largest relative error (-) of a calibration row that passes."""
@@ -203,7 +205,7 @@ def _bias_larger(r: dict) -> bool:
 
 
 def _idea_ahead_below_3_5kv(r: dict) -> bool:
-    below = [v for v in STEP_VOLTAGES_V if v < 3500.0]
+    below = [v for v in STEP_VOLTAGES_V if v < number("idea_ahead_below").si]
     ahead = all(r["stroke", "idea", v] > max(r["stroke", n, v] for n in ("h4", "h4.5")) for v in below)
     behind_at_4kv = all(r["stroke", n, 4000.0] > r["stroke", "idea", 4000.0] for n in ("h4", "h4.5"))
     return ahead and behind_at_4kv
@@ -236,27 +238,52 @@ def _gap(r: dict) -> bool:
     return run["crossed"] and not run["touched_ceiling"]
 
 
+PAPER = {
+    key: number(key).in_unit(unit)
+    for key, unit in (
+        ("idea_stroke_4kv", "mm"),
+        ("bidea_stroke_4kv_h4", "mm"),
+        ("bidea_stroke_4kv_h4.5", "mm"),
+        ("idea_max_force_4kv", "mN"),
+        ("bidea_max_force_h4", "mN"),
+        ("bidea_max_force_h4.5", "mN"),
+        ("ea_force_paper_2.5kv", "mN"),
+        ("ea_force_acrylic_2.5kv", "mN"),
+        ("speed_horizontal_paper_1hz", "mm/s"),
+        ("speed_vertical_acrylic_max", "mm/s"),
+    )
+}
+"""The paper's numbers the rows compare against, in the rows' units (:mod:`bistable_robot.paper`)."""
+
 ROWS = (
-    Row("idea_stroke_4kv", "I-DEA step displacement at 4 kV (Fig. 6a)", "mm", 2.89,
+    Row("idea_stroke_4kv", "I-DEA step displacement at 4 kV (Fig. 6a)", "mm", PAPER["idea_stroke_4kv"],
         lambda: [("stroke", "idea", 4000.0)], lambda r: r["stroke", "idea", 4000.0], 1e3),
-    Row("bidea_stroke_4kv_h4", "Bi-DEA h = 4 mm step displacement at 4 kV (Fig. 6a)", "mm", 4.35,
+    Row("bidea_stroke_4kv_h4", "Bi-DEA h = 4 mm step displacement at 4 kV (Fig. 6a)", "mm",
+        PAPER["bidea_stroke_4kv_h4"],
         lambda: [("stroke", "h4", 4000.0)], lambda r: r["stroke", "h4", 4000.0], 1e3),
-    Row("bidea_stroke_4kv_h4.5", "Bi-DEA h = 4.5 mm step displacement at 4 kV (Fig. 6a)", "mm", 6.71,
+    Row("bidea_stroke_4kv_h4.5", "Bi-DEA h = 4.5 mm step displacement at 4 kV (Fig. 6a)", "mm",
+        PAPER["bidea_stroke_4kv_h4.5"],
         lambda: [("stroke", "h4.5", 4000.0)], lambda r: r["stroke", "h4.5", 4000.0], 1e3),
-    Row("idea_max_force", "I-DEA maximum output force at 4 kV (Fig. 6c)", "mN", 180.0,
+    Row("idea_max_force", "I-DEA maximum output force at 4 kV (Fig. 6c)", "mN", PAPER["idea_max_force_4kv"],
         _held_needs("idea"), lambda r: np.max(_held_curve(r, "idea")), 1e3),
-    Row("bidea_max_force_h4", "Bi-DEA h = 4 mm maximum output force at 4 kV (Fig. 6c)", "mN", 400.0,
+    Row("bidea_max_force_h4", "Bi-DEA h = 4 mm maximum output force at 4 kV (Fig. 6c)", "mN",
+        PAPER["bidea_max_force_h4"],
         _held_needs("h4"), lambda r: np.max(_held_curve(r, "h4")), 1e3),
-    Row("bidea_max_force_h4.5", "Bi-DEA h = 4.5 mm maximum output force at 4 kV (Fig. 6c)", "mN", 630.0,
+    Row("bidea_max_force_h4.5", "Bi-DEA h = 4.5 mm maximum output force at 4 kV (Fig. 6c)", "mN",
+        PAPER["bidea_max_force_h4.5"],
         _held_needs("h4.5"), lambda r: np.max(_held_curve(r, "h4.5")), 1e3),
-    Row("ea_force_paper_2.5kv", "EA-pad tangential force on paper at 2.5 kV (Fig. 8)", "mN", 549.0,
+    Row("ea_force_paper_2.5kv", "EA-pad tangential force on paper at 2.5 kV (Fig. 8)", "mN",
+        PAPER["ea_force_paper_2.5kv"],
         lambda: [], lambda r: _pad_capacity("paper"), 1e3),
-    Row("ea_force_acrylic_2.5kv", "EA-pad tangential force on acrylic at 2.5 kV (Fig. 8)", "mN", 490.0,
+    Row("ea_force_acrylic_2.5kv", "EA-pad tangential force on acrylic at 2.5 kV (Fig. 8)", "mN",
+        PAPER["ea_force_acrylic_2.5kv"],
         lambda: [], lambda r: _pad_capacity("acrylic"), 1e3),
-    Row("speed_horizontal_paper_1hz", "crawl speed, horizontal, paper, 1 Hz (Fig. 11)", "mm/s", 3.33,
+    Row("speed_horizontal_paper_1hz", "crawl speed, horizontal, paper, 1 Hz (Fig. 11)", "mm/s",
+        PAPER["speed_horizontal_paper_1hz"],
         _crawl_needs("horizontal-paper"), lambda r: r["crawl", "horizontal-paper", 1.0]["speed_mm_s"]),
     Row("speed_vertical_acrylic_max", "largest climbing speed, vertical acrylic, 0.1-2 Hz (Sec. IV-C)",
-        "mm/s", 2.38, _crawl_needs("vertical-acrylic"), lambda r: np.max(_speeds(r, "vertical-acrylic"))),
+        "mm/s", PAPER["speed_vertical_acrylic_max"], _crawl_needs("vertical-acrylic"),
+        lambda r: np.max(_speeds(r, "vertical-acrylic"))),
     Row("trend_idea_ahead_below_3.5kv", "I-DEA ahead of both Bi-DEAs below 3.5 kV, behind at 4 kV (Fig. 6a)",
         "-", None, _stroke_needs, _idea_ahead_below_3_5kv),
     Row("trend_bias_larger_stroke_and_force", "h = 4.5 mm mechanism: larger peak force and a5 (Fig. 4b)",
