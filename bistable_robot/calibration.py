@@ -1,53 +1,80 @@
-"""The few fitted parameters: what they were fitted to, how, and the calibrated model.
+"""Calibration as a function: a design and a table of bench measurements in, the fitted design
+and a report out.
 
-Free parameters and the one datum each is fitted to (FIELD_NOTES section 1; nothing else of
-the paper is used, so every other comparison with the paper is a prediction):
+:func:`calibrate` fits what the rows of a bench table identify (:data:`BENCH_TESTS`) and leaves
+every other field at the base design's value. The paper's five calibration data are one such
+table, :data:`PAPER_BENCH` (FIELD_NOTES section 1; nothing else of the paper is used, so every
+other comparison with the paper is a prediction):
 
 =============================  ==========================================================
-parameter                      datum
+field fitted                   row of :data:`PAPER_BENCH` (paper datum)
 =============================  ==========================================================
-``electrode_width_m``          I-DEA blocked (maximum) force 180 mN at 4 kV (Conclusion)
-``shear_modulus_a_pa``         I-DEA step displacement 2.89 mm at 4 kV (Fig. 6a)
-``ea_force_at_reference_n``    EA-pad tangential force on acrylic, 490 mN at 2.5 kV (Fig. 8)
-paper friction coefficient     EA-pad tangential force on paper, 549 mN at 2.5 kV (Fig. 8)
-``link_width_m`` (effective)   Bi-DEA (h = 4 mm) step displacement 4.35 mm at 4 kV (Fig. 6a)
+``electrode_width_m``          ``actuator_force``: I-DEA maximum force 180 mN at 4 kV, u = 0
+``shear_modulus_a_pa``         ``actuator_stroke``: I-DEA step displacement 2.89 mm at 4 kV
+``ea_force_at_reference_n``    ``pad_force`` on acrylic, 490 mN at 2.5 kV (Fig. 8)
+paper friction coefficient     ``pad_force`` on paper, 549 mN at 2.5 kV (Fig. 8)
+``link_width_m`` (effective)   ``bidea_stroke``: Bi-DEA (h = 4 mm) 4.35 mm at 4 kV (Fig. 6a)
 =============================  ==========================================================
 
-The blocked force does not depend on the moduli (at u = 0 both sectors sit at the
-pre-stretch), and the relaxed stroke does not depend on the width (the membrane force is
-proportional to it), so the first two fits are independent one-dimensional roots. The
-pad datum is a product ``mu (N + F_EA)``: the acrylic friction coefficient is the literature
-prior of :data:`bistable_robot.pad.SUBSTRATES`, the EA force follows from the acrylic datum,
-and the paper's friction coefficient from the paper datum. The link width is fitted last,
-with the calibrated membrane, because the Bi-DEA stroke depends on both.
+Fit rules, in this order (each fit uses the fields fitted before it):
 
-``scripts/calibrate.py`` runs :func:`calibrate` and writes ``data/calibration.json``;
-:func:`load` reads it, and the ``calibrated_*`` functions build the calibrated model.
+1. ``actuator_force`` -> electrode width. The I-DEA's force is proportional to the width, so
+   one row scales it exactly and several rows are a linear least squares on relative residuals.
+   The force at u = 0 does not depend on the moduli (both sectors at the pre-stretch); rows away
+   from u = 0 do, so the width is refitted after the modulus when there are such rows.
+2. ``actuator_stroke`` -> network-A shear modulus. The relaxed stroke does not depend on the
+   width (the membrane force is proportional to it). One row: Brent's root in
+   :data:`MODULUS_BRACKET_PA`; several: ``least_squares`` on relative residuals from the root
+   of the highest-voltage row.
+3. ``pad_force`` -> ``F = mu (N + F_ref (V/V_ref)^n)`` with ``N`` the pad's own weight (the drag
+   test of Fig. 8). The product cannot be split by the data: the EA force ``F_ref`` is fitted to
+   the rows on substrates whose friction stays at its prior (``prior_friction``, default
+   acrylic: a literature value), then each other substrate's friction to its rows. The exponent
+   ``n`` stays at the base design's.
+4. ``mechanism_drag`` (direct) or else ``bidea_stroke`` -> effective link width. A drag curve
+   identifies the bending stiffness ``E w^3`` (and, with axial stretch, weakly ``E w``), not E
+   and w apart: w is fitted at the base design's E. If both kinds of rows are given, the width
+   is fitted to the drag rows and the ``bidea_stroke`` rows are reported as a check.
+
+:func:`read_bench_csv` reads a user's table; ``scripts/calibrate.py`` runs
+``calibrate(RobotDesign(), PAPER_BENCH)`` and writes ``data/calibration.json``; :func:`load`
+reads it, and the ``calibrated_*`` functions build the calibrated model.
 """
 
 from __future__ import annotations
 
+import csv
+import dataclasses
 import functools
+import io
 import json
-from dataclasses import dataclass, replace
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, least_squares
 
 from bistable_robot import bidea, dea, pad
+from bistable_robot._checks import require_finite
 from bistable_robot.bidea import BiDEA
 from bistable_robot.dea import DEAGeometry
+from bistable_robot.design import RobotDesign, Substrates
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.errors import NoEquilibriumError
-from bistable_robot.mechanism import MechanismParams
+from bistable_robot.mechanism import MechanismParams, stable_path
+from bistable_robot.paper import CALIBRATION_KEYS, number
 
 CALIBRATION_FILE = "calibration.json"
+GRAVITY_M_S2 = 9.81
+"""The pad's own weight ``m g`` is the normal load of the Fig. 8 drag test."""
 
 
 @dataclass(frozen=True)
 class Datum:
-    """One measured number of the paper used for calibration."""
+    """One measured number of the paper used for calibration (SI units)."""
 
     key: str
     value: float
@@ -55,34 +82,357 @@ class Datum:
     source: str
 
 
-DATA = {
-    d.key: d
-    for d in (
-        Datum(
-            "idea_max_force_4kv",
-            0.180,
-            "N",
-            "paper, Conclusion: I-DEA maximum output force 180 mN (4 kV, Fig. 6c)",
-        ),
-        Datum("idea_stroke_4kv", 2.89e-3, "m", "paper, Fig. 6a / Sec. III-B: I-DEA 2.89 mm at a 4 kV step"),
-        Datum(
-            "ea_force_acrylic_2.5kv", 0.490, "N", "paper, Fig. 8: EA-pad tangential force on acrylic, 2.5 kV"
-        ),
-        Datum("ea_force_paper_2.5kv", 0.549, "N", "paper, Fig. 8: EA-pad tangential force on paper, 2.5 kV"),
-        Datum(
-            "bidea_stroke_4kv_h4",
-            4.35e-3,
-            "m",
-            "paper, Fig. 6a / Sec. III-B: Bi-DEA (h = 4 mm) 4.35 mm at 4 kV",
-        ),
-    )
-}
+DATA = {key: Datum(key, number(key).si, number(key).si_unit, number(key).source) for key in CALIBRATION_KEYS}
+"""The paper's calibration data (:mod:`bistable_robot.paper`), in SI units."""
 
-CALIBRATION_VOLTAGE_V = 4000.0
-PAD_VOLTAGE_V = 2500.0
+CALIBRATION_VOLTAGE_V = number("actuator_voltage").si
+PAD_VOLTAGE_V = number("pad_voltage").si
 CALIBRATION_BIAS_M = 4e-3
 IDEA_GEOMETRY = DEAGeometry(bonded_offset_m=0.0)
 """The I-DEA: same frame and membrane as the Bi-DEA, no links, shuttle centred (assumed)."""
+
+MODULUS_BRACKET_PA = (12e3, 200e3)
+"""Network-A shear moduli (Pa) searched for the I-DEA stroke."""
+LINK_WIDTH_SCAN_M = (0.1e-3, 0.6e-3)
+"""Link widths (m) scanned for a Bi-DEA stroke (the drawn 0.6 mm and six times thinner)."""
+PRIOR_FRICTION = ("acrylic",)
+"""Substrates whose friction coefficient keeps its prior: their pad rows fit the EA force."""
+
+# --- bench tables ------------------------------------------------------------------------------
+
+BENCH_COLUMNS = ("test", "bias_m", "voltage_v", "displacement_m", "force_n", "substrate")
+"""The header of a bench CSV (SI units: m, V, N)."""
+_NUMERIC = ("bias_m", "voltage_v", "displacement_m", "force_n")
+SUBSTRATE_NAMES = tuple(f.name.removesuffix("_friction_coefficient") for f in dataclasses.fields(Substrates))
+
+
+@dataclass(frozen=True)
+class BenchTest:
+    """One kind of bench measurement: the columns it needs and the field it identifies.
+
+    Attributes:
+        name: The ``test`` cell.
+        required: Columns that must hold a value.
+        optional: Columns that may (every other column must be empty).
+        measured: The column holding the measured quantity; the others are the conditions.
+        identifies: The design field(s) it fits.
+        description: What was measured, and how.
+    """
+
+    name: str
+    required: tuple[str, ...]
+    optional: tuple[str, ...]
+    measured: str
+    identifies: str
+    description: str
+
+
+BENCH_TESTS = {
+    t.name: t
+    for t in (
+        BenchTest(
+            "actuator_force",
+            ("voltage_v", "displacement_m", "force_n"),
+            (),
+            "force_n",
+            "actuator.electrode_width_m",
+            "I-DEA (membrane on the bare frame, no links): force_n (N, > 0) read by a load cell holding "
+            "the shuttle at displacement_m (m) from rest, Sector II at voltage_v (V), membrane relaxed "
+            "(Fig. 6c)",
+        ),
+        BenchTest(
+            "actuator_stroke",
+            ("voltage_v", "displacement_m"),
+            (),
+            "displacement_m",
+            "membrane.shear_modulus_a_pa",
+            "I-DEA: shuttle travel displacement_m (m, > 0) after a step of voltage_v (V) on Sector II, "
+            "held until the shuttle stops (Fig. 6a)",
+        ),
+        BenchTest(
+            "pad_force",
+            ("voltage_v", "force_n", "substrate"),
+            (),
+            "force_n",
+            "pads.ea_force_at_reference_n, substrates.<substrate>_friction_coefficient",
+            "EA-pad pressed by its own weight on substrate: largest tangential force force_n (N, > 0) "
+            "at voltage_v (V) (Fig. 8)",
+        ),
+        BenchTest(
+            "bidea_stroke",
+            ("bias_m", "voltage_v", "displacement_m"),
+            (),
+            "displacement_m",
+            "mechanism.link_width_m",
+            "Bi-DEA with shuttle bias bias_m (m): travel displacement_m (m, > 0) after a step of "
+            "voltage_v (V) on Sector II from the bonded state (Fig. 6a)",
+        ),
+        BenchTest(
+            "mechanism_drag",
+            ("bias_m", "displacement_m", "force_n"),
+            ("voltage_v",),
+            "force_n",
+            "mechanism.link_width_m",
+            "bare mechanism of bias bias_m (m), no membrane, 0 V: force_n (N, either sign) resisting "
+            "a drag to displacement_m (m) from the as-cut state a1 toward a5 (Fig. 4b)",
+        ),
+    )
+}
+"""Every bench test, in the order :func:`calibrate` fits them."""
+
+
+def _cell_number(column: str, value) -> float:
+    try:
+        return require_finite(column, value)
+    except ValueError:
+        raise ValueError(f"column {column}: {value!r} is not a finite number (SI units: m, V, N)") from None
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One bench measurement (SI units); ``None`` where the test does not use a column.
+
+    Attributes:
+        test: One of :data:`BENCH_TESTS`.
+        bias_m: Shuttle bias h (m), Bi-DEA and mechanism tests.
+        voltage_v: Voltage (V), >= 0.
+        displacement_m: Shuttle displacement (m): the measured stroke, or where it was held.
+        force_n: Force (N): the measured one.
+        substrate: Pad substrate (``pad_force`` only), one of :data:`SUBSTRATE_NAMES`.
+        source: Where the row comes from (a paper datum, a file's row); shown in the report.
+
+    Raises:
+        ValueError: One line, ``column <name>: <value> ...``, naming the column, its value and
+            what the test allows.
+    """
+
+    test: str
+    bias_m: float | None = None
+    voltage_v: float | None = None
+    displacement_m: float | None = None
+    force_n: float | None = None
+    substrate: str | None = None
+    source: str = ""
+
+    def __post_init__(self):
+        spec = BENCH_TESTS.get(self.test) if isinstance(self.test, str) else None
+        if spec is None:
+            shown = "empty" if self.test in (None, "") else repr(self.test)
+            raise ValueError(f"column test: {shown} is not a bench test; allowed: {list(BENCH_TESTS)}")
+        for column in BENCH_COLUMNS[1:]:
+            value = getattr(self, column)
+            if value is None:
+                if column in spec.required:
+                    raise ValueError(
+                        f"column {column}: empty; test {self.test} requires {', '.join(spec.required)}"
+                    )
+                continue
+            if column not in spec.required + spec.optional:
+                raise ValueError(
+                    f"column {column}: {value!r} is given but test {self.test} does not use it; "
+                    f"leave it empty (it uses {', '.join(spec.required + spec.optional)})"
+                )
+            if column in _NUMERIC:
+                object.__setattr__(self, column, _cell_number(column, value))
+        self._check_values()
+
+    def _check_values(self):
+        if self.voltage_v is not None and self.voltage_v < 0.0:
+            raise ValueError(f"column voltage_v: {self.voltage_v!r} is negative; allowed: >= 0 V")
+        if self.test == "mechanism_drag" and self.voltage_v not in (None, 0.0):
+            raise ValueError(
+                f"column voltage_v: {self.voltage_v!r}; mechanism_drag is the bare mechanism at 0 V: "
+                "leave it empty or 0"
+            )
+        if self.bias_m is not None and self.bias_m <= 0.0:
+            raise ValueError(f"column bias_m: {self.bias_m!r} must be > 0 m")
+        if self.test in ("actuator_stroke", "bidea_stroke") and self.displacement_m <= 0.0:
+            raise ValueError(f"column displacement_m: {self.displacement_m!r} must be > 0 m (a stroke)")
+        if self.test in ("actuator_force", "pad_force") and self.force_n <= 0.0:
+            raise ValueError(f"column force_n: {self.force_n!r} must be > 0 N (fitted by relative residuals)")
+        if self.substrate is not None and self.substrate not in SUBSTRATE_NAMES:
+            raise ValueError(
+                f"column substrate: {self.substrate!r} is unknown; allowed: {list(SUBSTRATE_NAMES)}"
+            )
+
+    @property
+    def measured(self) -> float:
+        """The measured value (its test's ``measured`` column)."""
+        return getattr(self, BENCH_TESTS[self.test].measured)
+
+
+def read_bench_csv(path) -> tuple[BenchRow, ...]:
+    """Read a bench table: header :data:`BENCH_COLUMNS` (any order), one measurement a row,
+    empty cells where the row's test does not use the column (:data:`BENCH_TESTS` lists which
+    it requires); blank lines are skipped.
+
+    Raises:
+        ValueError: One line naming the file, the row (and its line) and the column, e.g.
+            ``--bench 'b.csv' row 2 (line 3), column voltage_v: -4000.0 is negative; allowed:
+            >= 0 V``; or the file, if it is missing, empty, or its header lacks a column.
+    """
+    path = Path(path)
+    shown = f"--bench {str(path)!r}"
+    header_text = ",".join(BENCH_COLUMNS)
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark is no column
+    except FileNotFoundError:
+        raise ValueError(f"{shown} does not exist") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{shown} cannot be read as a text file: {error}") from None
+    if not text.strip():
+        raise ValueError(f"{shown} is empty; its first line must be the header {header_text}")
+    reader = csv.reader(io.StringIO(text))
+    header = [cell.strip() for cell in next(reader)]
+    for column in header:
+        if column not in BENCH_COLUMNS:
+            raise ValueError(
+                f"{shown} line 1 (header), column {column!r}: unknown; the header is {header_text}"
+            )
+        if header.count(column) > 1:
+            raise ValueError(f"{shown} line 1 (header), column {column}: appears twice")
+    for column in BENCH_COLUMNS:
+        if column not in header:
+            raise ValueError(
+                f"{shown} line 1 (header), column {column}: missing; the header is {header_text}"
+            )
+    rows = []
+    for cells in reader:
+        if not any(cell.strip() for cell in cells):
+            continue
+        where = f"{shown} row {len(rows) + 1} (line {reader.line_num})"
+        if len(cells) != len(header):
+            raise ValueError(f"{where}: {len(cells)} cells; the header has {len(header)}")
+        values = {column: (cell.strip() or None) for column, cell in zip(header, cells, strict=True)}
+        try:
+            for column in _NUMERIC:
+                if values[column] is not None:
+                    values[column] = _parse_number(column, values[column])
+            rows.append(BenchRow(**values, source=f"{path.name} row {len(rows) + 1}"))
+        except ValueError as error:
+            raise ValueError(f"{where}, {error}") from None
+    if not rows:
+        raise ValueError(f"{shown} has a header but no rows")
+    return tuple(rows)
+
+
+def _parse_number(column: str, text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"column {column}: {text!r} is not a number (SI units: m, V, N)") from None
+    if not math.isfinite(value):
+        raise ValueError(f"column {column}: {text!r} is not a finite number")
+    return value
+
+
+def format_bench_csv(rows: Iterable[BenchRow]) -> str:
+    """``rows`` as a bench CSV (the format :func:`read_bench_csv` reads; floats by ``repr``)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(BENCH_COLUMNS)
+    for row in rows:
+        writer.writerow(
+            ["" if (v := getattr(row, c)) is None else repr(v) if c in _NUMERIC else v for c in BENCH_COLUMNS]
+        )
+    return out.getvalue()
+
+
+PAPER_BENCH = (
+    BenchRow(
+        "actuator_force",
+        voltage_v=CALIBRATION_VOLTAGE_V,
+        displacement_m=0.0,
+        force_n=DATA["idea_max_force_4kv"].value,
+        source=DATA["idea_max_force_4kv"].source + "; taken at u = 0, where the I-DEA's force is largest",
+    ),
+    BenchRow(
+        "actuator_stroke",
+        voltage_v=CALIBRATION_VOLTAGE_V,
+        displacement_m=DATA["idea_stroke_4kv"].value,
+        source=DATA["idea_stroke_4kv"].source,
+    ),
+    BenchRow(
+        "pad_force",
+        voltage_v=PAD_VOLTAGE_V,
+        force_n=DATA["ea_force_acrylic_2.5kv"].value,
+        substrate="acrylic",
+        source=DATA["ea_force_acrylic_2.5kv"].source,
+    ),
+    BenchRow(
+        "pad_force",
+        voltage_v=PAD_VOLTAGE_V,
+        force_n=DATA["ea_force_paper_2.5kv"].value,
+        substrate="paper",
+        source=DATA["ea_force_paper_2.5kv"].source,
+    ),
+    BenchRow(
+        "bidea_stroke",
+        bias_m=CALIBRATION_BIAS_M,
+        voltage_v=CALIBRATION_VOLTAGE_V,
+        displacement_m=DATA["bidea_stroke_4kv_h4"].value,
+        source=DATA["bidea_stroke_4kv_h4"].source,
+    ),
+)
+"""The paper's five calibration data as bench rows."""
+
+# --- the models each test is compared with -------------------------------------------------------
+
+
+def _bidea(design: RobotDesign, bias_m: float) -> BiDEA:
+    return BiDEA(
+        replace(design.mechanism, bias_m=bias_m),
+        design.membrane,
+        design.actuator,
+        bonded_state=design.assembly.bonded_state,
+        axial_stretch=design.assembly.axial_stretch,
+    )
+
+
+def _pad_weight_n(design: RobotDesign) -> float:
+    return design.pads.mass_kg * GRAVITY_M_S2
+
+
+def _drag_forces(design: RobotDesign, rows: Sequence[BenchRow]) -> np.ndarray:
+    """The mechanism's ``F_M`` (N) at each row's bias and displacement (one march per bias)."""
+    out = np.empty(len(rows))
+    for bias in sorted({r.bias_m for r in rows}):
+        where = [i for i, r in enumerate(rows) if r.bias_m == bias]
+        params = replace(design.mechanism, bias_m=bias)
+        d = np.array([rows[i].displacement_m for i in where])
+        out[where] = stable_path(d, params, axial_stretch=design.assembly.axial_stretch).force_n
+    return out
+
+
+def _idea_stroke(design: RobotDesign, voltage_v: float) -> float:
+    return dea.step_displacement(voltage_v, material=design.membrane, geometry=design.actuator)
+
+
+def _model_value(design: RobotDesign, row: BenchRow) -> float:
+    """What ``design`` gives for ``row``'s measured quantity (SI), NaN where it has no
+    equilibrium (membrane pull-in); ``mechanism_drag`` rows go through :func:`_drag_forces`."""
+    try:
+        if row.test == "actuator_force":
+            return float(
+                dea.output_force(
+                    row.displacement_m, row.voltage_v, material=design.membrane, geometry=design.actuator
+                )
+            )
+        if row.test == "actuator_stroke":
+            return _idea_stroke(design, row.voltage_v)
+        if row.test == "pad_force":
+            surface = design.substrates.substrate(row.substrate)
+            return float(pad.tangential_capacity(row.voltage_v, surface, design.pads, _pad_weight_n(design)))
+        if row.test == "bidea_stroke":
+            return bidea.step_stroke(_bidea(design, row.bias_m), row.voltage_v)
+        if row.test == "mechanism_drag":
+            return float(_drag_forces(design, [row])[0])
+    except NoEquilibriumError:
+        return math.nan
+    raise ValueError(f"test={row.test!r} is unknown; allowed: {list(BENCH_TESTS)}")
+
+
+# --- the fits ------------------------------------------------------------------------------------
 
 
 def fit_electrode_width(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
@@ -95,20 +445,68 @@ def fit_electrode_width(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMET
     return geometry.electrode_width_m * target / float(per_width)
 
 
-def fit_shear_modulus_a(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
-    """Network-A shear modulus (Pa) that gives the I-DEA step displacement datum at 4 kV."""
-    target = DATA["idea_stroke_4kv"].value
+def _fit_electrode_width(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
+    """Electrode width (m) from ``actuator_force`` rows: exact scaling for one row, linear least
+    squares on relative residuals for several (the force is proportional to the width)."""
+    width = design.actuator.electrode_width_m
+    model = np.array([_model_value(design, r) for r in rows])
+    if not np.all(model > 0.0):
+        bad = rows[int(np.argmin(model > 0.0))]
+        raise ValueError(
+            f"{bad.source}: the I-DEA pushes with no force at displacement_m={bad.displacement_m!r} "
+            f"and voltage_v={bad.voltage_v!r}; no electrode width gives force_n={bad.force_n!r}"
+        )
+    if len(rows) == 1:
+        return width * rows[0].force_n / float(model[0])
+    measured = np.array([r.force_n for r in rows])
+    (scale,), *_ = np.linalg.lstsq((model / measured)[:, None], np.ones(len(rows)), rcond=None)
+    return width * float(scale)
 
+
+def _modulus_root(design: RobotDesign, row: BenchRow) -> float:
     def miss(mu_a: float) -> float:
-        candidate = replace(material, shear_modulus_a_pa=mu_a)
+        trial = dataclasses.replace(design, membrane=replace(design.membrane, shear_modulus_a_pa=mu_a))
         try:
-            return (
-                dea.step_displacement(CALIBRATION_VOLTAGE_V, material=candidate, geometry=geometry) - target
-            )
+            return _idea_stroke(trial, row.voltage_v) - row.displacement_m
         except NoEquilibriumError:
             return np.inf  # too soft: pulls in before any stop, i.e. a stroke "beyond" the target
 
-    return float(brentq(miss, 12e3, 200e3, xtol=1e-3))
+    try:
+        return float(brentq(miss, *MODULUS_BRACKET_PA, xtol=1e-3))
+    except ValueError:
+        low, high = MODULUS_BRACKET_PA
+        raise ValueError(
+            f"{row.source}: no network-A modulus in [{low:g}, {high:g}] Pa gives an I-DEA stroke of "
+            f"displacement_m={row.displacement_m!r} at voltage_v={row.voltage_v!r}"
+        ) from None
+
+
+def fit_shear_modulus_a(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
+    """Network-A shear modulus (Pa) that gives the I-DEA step displacement datum at 4 kV."""
+    design = RobotDesign(membrane=material, actuator=geometry)
+    return _modulus_root(design, PAPER_BENCH[1])
+
+
+def _fit_modulus(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
+    """Network-A modulus (Pa) from ``actuator_stroke`` rows: Brent's root for one row; for
+    several, ``least_squares`` on relative residuals (in log modulus) from the root of the
+    highest-voltage row. A trial that pulls in counts as a stroke to the frame."""
+    start = _modulus_root(design, max(rows, key=lambda r: r.voltage_v))
+    if len(rows) == 1:
+        return start
+    measured = np.array([r.displacement_m for r in rows])
+    travel = design.actuator.sector_length_i_m
+
+    def residuals(x):
+        trial = dataclasses.replace(
+            design, membrane=replace(design.membrane, shear_modulus_a_pa=math.exp(x[0]))
+        )
+        model = np.array([_model_value(trial, r) for r in rows])
+        return np.where(np.isnan(model), travel, model) / measured - 1.0
+
+    bounds = np.log(MODULUS_BRACKET_PA)
+    fit = least_squares(residuals, [math.log(start)], bounds=bounds, xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    return math.exp(fit.x[0])
 
 
 def fit_pad(pad_params: pad.PadParams | None = None) -> tuple[float, float]:
@@ -116,25 +514,76 @@ def fit_pad(pad_params: pad.PadParams | None = None) -> tuple[float, float]:
 
     The drag test of Fig. 8 pressed the pad only with its own weight (``N = m g``).
     """
-    pad_params = pad_params or pad.PadParams()
-    normal_load = pad_params.mass_kg * 9.81
-    mu_acrylic = pad.SUBSTRATES["acrylic"].friction_coefficient
-    ea_force = DATA["ea_force_acrylic_2.5kv"].value / mu_acrylic - normal_load
-    mu_paper = DATA["ea_force_paper_2.5kv"].value / (ea_force + normal_load)
-    return ea_force, mu_paper
+    design = RobotDesign(pads=pad_params or pad.PadParams())
+    changes, _ = _fit_pads(design, PAPER_BENCH[2:4], PRIOR_FRICTION)
+    return changes["pads.ea_force_at_reference_n"], changes["substrates.paper_friction_coefficient"]
 
 
-def fit_link_width(actuator: BiDEA, *, low_m: float = 0.1e-3, high_m: float = 0.6e-3) -> float:
-    """Effective link width (m) that gives the Bi-DEA (h = 4 mm) stroke datum at 4 kV.
+def _linear_fit(coefficients: np.ndarray, measured: np.ndarray, offset: np.ndarray) -> float:
+    """``x`` minimising ``sum(((offset + x coefficients) / measured - 1)**2)``."""
+    (x,), *_ = np.linalg.lstsq((coefficients / measured)[:, None], 1.0 - offset / measured, rcond=None)
+    return float(x)
 
-    The stroke jumps where the links become too stiff for the membrane to snap them; the
-    root is searched on the snapping side, found by scanning the width.
-    """
-    target = DATA["bidea_stroke_4kv_h4"].value
+
+def _fit_pads(
+    design: RobotDesign, rows: Sequence[BenchRow], prior_friction: Sequence[str]
+) -> tuple[dict[str, float], list[str]]:
+    """``({path: value}, notes)`` of the pad fit (see the module docstring, rule 3)."""
+    weight = _pad_weight_n(design)
+    level = {id(r): float(pad.steady_adhesion_level(r.voltage_v, design.pads)) for r in rows}
+    reference = [r for r in rows if r.substrate in prior_friction]
+    changes, notes = {}, []
+    ea_force = design.pads.ea_force_at_reference_n
+    if reference:
+        mu = np.array([getattr(design.substrates, f"{r.substrate}_friction_coefficient") for r in reference])
+        if len(reference) == 1:
+            r = reference[0]
+            ea_force = (r.force_n / mu[0] - weight) / level[id(r)]
+        else:
+            measured = np.array([r.force_n for r in reference])
+            coefficients = mu * np.array([level[id(r)] for r in reference])
+            ea_force = _linear_fit(coefficients, measured, mu * weight)
+        if not ea_force > 0.0:
+            raise ValueError(
+                f"pad_force rows on {', '.join(sorted({r.substrate for r in reference}))}: the EA force "
+                f"comes out {ea_force:.4g} N <= 0 (the force measured is below mu N of the pad's own "
+                f"weight, {weight:.4g} N)"
+            )
+        changes["pads.ea_force_at_reference_n"] = ea_force
+        kept = sorted({r.substrate for r in reference})
+        notes.append(
+            "pad_force: mu (N + F_EA) is a product the rows cannot split; F_EA fitted to the rows on "
+            + ", ".join(
+                f"{s} (friction kept at its prior "
+                f"{getattr(design.substrates, f'{s}_friction_coefficient'):g})"
+                for s in kept
+            )
+            + f"; N = the pad's own weight {weight:.4g} N; exponent n = {design.pads.voltage_exponent:g} kept"
+        )
+    else:
+        notes.append(
+            f"pad_force: no rows on {', '.join(prior_friction)} (friction kept at its prior): F_EA kept at "
+            f"the base {ea_force:g} N and each substrate's friction fitted at it"
+        )
+    for substrate in SUBSTRATE_NAMES:
+        own = [r for r in rows if r.substrate == substrate and substrate not in prior_friction]
+        if not own:
+            continue
+        normal = np.array([weight + ea_force * level[id(r)] for r in own])
+        if len(own) == 1:
+            mu = own[0].force_n / float(normal[0])
+        else:
+            mu = _linear_fit(normal, np.array([r.force_n for r in own]), np.zeros(len(own)))
+        changes[f"substrates.{substrate}_friction_coefficient"] = mu
+    return changes, notes
+
+
+def _link_width_root(actuator: BiDEA, voltage_v: float, target_m: float, where: str = "") -> float:
+    low_m, high_m = LINK_WIDTH_SCAN_M
 
     def miss(width: float) -> float:
         trial = replace(actuator, mechanism=replace(actuator.mechanism, link_width_m=width))
-        return bidea.step_stroke(trial, CALIBRATION_VOLTAGE_V) - target
+        return bidea.step_stroke(trial, voltage_v) - target_m
 
     widths = np.linspace(low_m, high_m, 12)
     misses = [miss(w) for w in widths]
@@ -142,47 +591,396 @@ def fit_link_width(actuator: BiDEA, *, low_m: float = 0.1e-3, high_m: float = 0.
         if np.sign(m0) != np.sign(m1):
             root = float(brentq(miss, w0, w1, xtol=1e-10))
             # A sign change can also be the jump at the snap threshold: keep only true roots.
-            if abs(miss(root)) < 1e-3 * target:
+            if abs(miss(root)) < 1e-3 * target_m:
                 return root
     raise ValueError(
-        f"no link width in [{low_m:g}, {high_m:g}] m gives the Bi-DEA stroke {target:g} m; "
-        f"strokes found: {np.round(np.array(misses) + target, 6).tolist()}"
+        f"{where}no link width in [{low_m:g}, {high_m:g}] m gives the Bi-DEA stroke {target_m:g} m; "
+        f"strokes found: {np.round(np.array(misses) + target_m, 6).tolist()}"
     )
 
 
-def calibrate() -> dict:
-    """Fit every free parameter to its datum; returns the record ``data/calibration.json`` holds.
+def fit_link_width(actuator: BiDEA) -> float:
+    """Effective link width (m) that gives the Bi-DEA (h = 4 mm) stroke datum at 4 kV.
 
-    The record has the fitted values, the data used (with sources), what the calibrated
-    model gives for each datum, and the assumptions the fit rests on.
+    The stroke jumps where the links become too stiff for the membrane to snap them; the
+    root is searched on the snapping side, found by scanning :data:`LINK_WIDTH_SCAN_M`.
     """
-    material = Elastomer()
-    width = fit_electrode_width(material)
-    geometry = replace(IDEA_GEOMETRY, electrode_width_m=width)
-    material = replace(material, shear_modulus_a_pa=fit_shear_modulus_a(material, geometry))
-    ea_force, mu_paper = fit_pad()
-    actuator = BiDEA(MechanismParams(bias_m=CALIBRATION_BIAS_M), material, geometry)
-    link_width = fit_link_width(actuator)
-    fitted = {
-        "electrode_width_m": width,
-        "shear_modulus_a_pa": material.shear_modulus_a_pa,
-        "ea_force_at_reference_n": ea_force,
-        "paper_friction_coefficient": mu_paper,
-        "link_width_m": link_width,
-    }
+    return _link_width_root(actuator, CALIBRATION_VOLTAGE_V, DATA["bidea_stroke_4kv_h4"].value)
+
+
+def _fit_width_to_strokes(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
+    """Link width (m) from ``bidea_stroke`` rows: the scanned root for one row; for several,
+    ``least_squares`` on relative residuals from the first row's root."""
+    first = rows[0]
+    start = _link_width_root(
+        _bidea(design, first.bias_m), first.voltage_v, first.displacement_m, f"{first.source}: "
+    )
+    if len(rows) == 1:
+        return start
+    measured = np.array([r.displacement_m for r in rows])
+
+    def residuals(x):
+        trial = design.replace({"mechanism.link_width_m": math.exp(x[0])})
+        model = np.array([_model_value(trial, r) for r in rows])
+        return np.where(np.isnan(model), 0.0, model) / measured - 1.0  # pull-in: no stroke kept
+
+    fit = least_squares(residuals, [math.log(start)], bounds=np.log(LINK_WIDTH_SCAN_M), xtol=1e-12)
+    return math.exp(fit.x[0])
+
+
+def _drag_scales(rows: Sequence[BenchRow]) -> np.ndarray:
+    """Per row, the largest |force| of its bias's curve: the drag curve crosses zero, so its
+    residuals are relative to the curve's peak, not to each force."""
+    peak = {b: max(abs(r.force_n) for r in rows if r.bias_m == b) for b in {r.bias_m for r in rows}}
+    scales = np.array([peak[r.bias_m] for r in rows])
+    if not np.all(scales > 0.0):
+        raise ValueError("mechanism_drag rows: every force_n of a bias is 0; the curve identifies nothing")
+    return scales
+
+
+def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
+    """Link width (m) at the design's E from ``mechanism_drag`` rows: ``least_squares`` on
+    residuals relative to each curve's peak, started from the width whose ``w^3`` scales the base
+    design's curve best (inextensible links: ``F_M`` is proportional to ``E w^3`` exactly)."""
+    measured = np.array([r.force_n for r in rows])
+    scales = _drag_scales(rows)
+    width = design.mechanism.link_width_m
+    base = _drag_forces(design, rows) / scales
+    ratio = float(np.dot(base, measured / scales) / np.dot(base, base))
+    if not ratio > 0.0:
+        raise ValueError(
+            "mechanism_drag rows: the force against displacement runs against the mechanism's curve "
+            f"(best scale of the base design's curve {ratio:.3g} <= 0); is force_n's sign "
+            "positive while the links resist the drag toward a5?"
+        )
+    high = 0.1 * design.mechanism.link_span_m  # MechanismParams' slender-link limit
+    start = min(width * ratio ** (1.0 / 3.0), 0.99 * high)
+
+    def residuals(x):
+        trial = design.replace({"mechanism.link_width_m": math.exp(x[0])})
+        return (_drag_forces(trial, rows) - measured) / scales
+
+    bounds = (math.log(1e-6), math.log(high))
+    fit = least_squares(residuals, [math.log(start)], bounds=bounds, xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    return math.exp(fit.x[0])
+
+
+# --- calibrate -------------------------------------------------------------------------------------
+
+
+def fittable_fields() -> tuple[str, ...]:
+    """Every design field some bench test can fit (dotted paths)."""
+    return (
+        "actuator.electrode_width_m",
+        "membrane.shear_modulus_a_pa",
+        "pads.ea_force_at_reference_n",
+        *(f"substrates.{s}_friction_coefficient" for s in SUBSTRATE_NAMES),
+        "mechanism.link_width_m",
+    )
+
+
+@dataclass(frozen=True)
+class FittedField:
+    """One fitted design field.
+
+    Attributes:
+        path: The design field (dotted path).
+        value: Fitted value (SI).
+        base_value: The base design's value.
+        test: The bench test it was fitted to.
+        rows: Indices (0-based) of the rows fitted to.
+        rms_residual: Root mean square of those rows' residuals at the fitted design (-).
+        note: How it was fitted.
+    """
+
+    path: str
+    value: float
+    base_value: float
+    test: str
+    rows: tuple[int, ...]
+    rms_residual: float
+    note: str
+
+
+@dataclass(frozen=True)
+class RowResult:
+    """One row at the fitted design.
+
+    Attributes:
+        index: Its index (0-based) in the data.
+        row: The row.
+        model: What the fitted design gives for the measured quantity (SI; NaN: no equilibrium).
+        residual: ``(model - measured) / measured``; for ``mechanism_drag``, divided by the
+            curve's largest |force| instead.
+        role: ``"fit <path>"`` or ``"check"`` (a row of a kind that fitted nothing).
+    """
+
+    index: int
+    row: BenchRow
+    model: float
+    residual: float
+    role: str
+
+
+@dataclass(frozen=True)
+class CalibrationReport:
+    """What :func:`calibrate` did: every fitted field with its rows and residual, every row's
+    residual, the fittable fields left at the base design, and notes on what the rows identify."""
+
+    fitted: tuple[FittedField, ...]
+    left_at_base: dict[str, float]
+    rows: tuple[RowResult, ...]
+    notes: tuple[str, ...] = field(default=())
+
+    def to_dict(self) -> dict:
+        """JSON-ready (NaN as None)."""
+
+        def clean(x):
+            return None if isinstance(x, float) and math.isnan(x) else x
+
+        return {
+            "fitted": [
+                {**dataclasses.asdict(f), "rows": list(f.rows), "rms_residual": clean(f.rms_residual)}
+                for f in self.fitted
+            ],
+            "left_at_base": dict(self.left_at_base),
+            "rows": [
+                {
+                    "index": r.index,
+                    "test": r.row.test,
+                    "source": r.row.source,
+                    "conditions": {
+                        c: getattr(r.row, c)
+                        for c in BENCH_COLUMNS[1:]
+                        if c != BENCH_TESTS[r.row.test].measured and getattr(r.row, c) is not None
+                    },
+                    "measured": r.row.measured,
+                    "model": clean(r.model),
+                    "residual": clean(r.residual),
+                    "role": r.role,
+                }
+                for r in self.rows
+            ],
+            "notes": list(self.notes),
+        }
+
+    def format(self) -> str:
+        """A short text table: fitted fields, fields left at the base, rows, notes."""
+        lines = [f"{'fitted field':38} {'value':>12} {'base':>12}  {'test':15} {'rows':>4} {'rms res.':>9}"]
+        for f in self.fitted:
+            lines.append(
+                f"{f.path:38} {f.value:12.6g} {f.base_value:12.6g}  {f.test:15} {len(f.rows):4d} "
+                f"{f.rms_residual:9.2e}"
+            )
+        if not self.fitted:
+            lines.append("(none)")
+        lines.append(
+            "left at the base design: "
+            + (", ".join(f"{p} = {v:.6g}" for p, v in self.left_at_base.items()) or "none")
+        )
+        lines.append("")
+        lines.append(f"{'row':>4} {'test':15} {'measured':>11} {'model':>11} {'residual':>9}  role")
+        for r in self.rows:
+            lines.append(
+                f"{r.index + 1:4d} {r.row.test:15} {r.row.measured:11.5g} {r.model:11.5g} "
+                f"{r.residual:9.2e}  {r.role}"
+            )
+        lines += ["", *(f"note: {n}" for n in self.notes)]
+        return "\n".join(lines)
+
+
+def calibrate(
+    design: RobotDesign, data: Iterable[BenchRow], *, prior_friction: Sequence[str] = PRIOR_FRICTION
+) -> tuple[RobotDesign, CalibrationReport]:
+    """Fit the fields the bench rows ``data`` identify; every other field stays ``design``'s.
+
+    Args:
+        design: The base design (priors: ``RobotDesign()``).
+        data: Bench rows (:class:`BenchRow`, :func:`read_bench_csv`, :data:`PAPER_BENCH`).
+        prior_friction: Substrates whose friction coefficient keeps the base value; their
+            ``pad_force`` rows fit the EA force (see the module docstring for every rule).
+
+    Returns:
+        The fitted design and the :class:`CalibrationReport`.
+
+    Raises:
+        ValueError: No rows, a row the design cannot take (naming its source), or rows no value
+            of their field can meet.
+        NoEquilibriumError: The base design's membrane pulls in where a fit starts.
+    """
+    if not isinstance(design, RobotDesign):
+        raise ValueError(f"design={design!r} must be a RobotDesign")
+    rows = tuple(data)
+    if not rows:
+        raise ValueError("data has no rows; give at least one bench row")
+    for i, row in enumerate(rows):
+        if not isinstance(row, BenchRow):
+            raise ValueError(f"data[{i}]={row!r} must be a BenchRow")
+    unknown = sorted(set(prior_friction) - set(SUBSTRATE_NAMES))
+    if unknown:
+        raise ValueError(
+            f"prior_friction={unknown!r} are unknown substrates; allowed: {list(SUBSTRATE_NAMES)}"
+        )
+    rows = tuple(r if r.source else replace(r, source=f"data[{i}]") for i, r in enumerate(rows))
+    _check_rows_fit_design(design, rows)
+    of = {test: [i for i, r in enumerate(rows) if r.test == test] for test in BENCH_TESTS}
+    fitted: list[tuple[str, str, list[int], str]] = []  # (path, test, rows, note)
+    notes: list[str] = []
+    work = design
+
+    def take(test):
+        return [rows[i] for i in of[test]]
+
+    if of["actuator_force"]:
+        width = _fit_electrode_width(work, take("actuator_force"))
+        work = work.replace({"actuator.electrode_width_m": width})
+        fitted.append(
+            (
+                "actuator.electrode_width_m",
+                "actuator_force",
+                of["actuator_force"],
+                "the I-DEA force is proportional to the electrode width",
+            )
+        )
+    if of["actuator_stroke"]:
+        work = work.replace({"membrane.shear_modulus_a_pa": _fit_modulus(work, take("actuator_stroke"))})
+        fitted.append(
+            (
+                "membrane.shear_modulus_a_pa",
+                "actuator_stroke",
+                of["actuator_stroke"],
+                "relaxed (long-time) quasi-static I-DEA stroke; independent of the electrode width",
+            )
+        )
+        if any(r.displacement_m != 0.0 for r in take("actuator_force")):
+            work = work.replace(
+                {"actuator.electrode_width_m": _fit_electrode_width(work, take("actuator_force"))}
+            )
+            notes.append(
+                "actuator_force rows away from u = 0 depend on the modulus: electrode width refitted "
+                "at the fitted modulus"
+            )
+    if of["pad_force"]:
+        changes, pad_notes = _fit_pads(work, take("pad_force"), prior_friction)
+        work = work.replace(changes)
+        notes += pad_notes
+        for path in changes:
+            if path == "pads.ea_force_at_reference_n":
+                used = [i for i in of["pad_force"] if rows[i].substrate in prior_friction]
+            else:
+                name = path.removeprefix("substrates.").removesuffix("_friction_coefficient")
+                used = [i for i in of["pad_force"] if rows[i].substrate == name]
+            fitted.append((path, "pad_force", used, "tangential capacity mu (N + F_EA (V/V_ref)^n)"))
+    checks: set[int] = set()
+    stretch = "with axial stretch" if design.assembly.axial_stretch else "inextensible"
+    if of["mechanism_drag"]:
+        work = work.replace({"mechanism.link_width_m": _fit_width_to_drag(work, take("mechanism_drag"))})
+        E = design.mechanism.youngs_modulus_pa
+        fitted.append(
+            (
+                "mechanism.link_width_m",
+                "mechanism_drag",
+                of["mechanism_drag"],
+                f"identifies E w^3; w fitted at E = {E:g} Pa (links {stretch})",
+            )
+        )
+        notes.append(
+            f"mechanism_drag identifies the links' bending stiffness E w^3 (with axial stretch also E w, "
+            f"weakly), not E and w apart: w fitted at the base design's E = {E:g} Pa"
+        )
+        if of["bidea_stroke"]:
+            checks.update(of["bidea_stroke"])
+            notes.append(
+                "bidea_stroke rows also identify the link width: it is fitted to the mechanism_drag rows "
+                "(the direct measurement) and the bidea_stroke residuals are a check"
+            )
+    elif of["bidea_stroke"]:
+        work = work.replace({"mechanism.link_width_m": _fit_width_to_strokes(work, take("bidea_stroke"))})
+        fitted.append(
+            (
+                "mechanism.link_width_m",
+                "bidea_stroke",
+                of["bidea_stroke"],
+                f"effective link width at E = {design.mechanism.youngs_modulus_pa:g} Pa, "
+                f"bonded at {design.assembly.bonded_state}, links {stretch}, relaxed membrane",
+            )
+        )
+    return work, _report(design, work, rows, fitted, checks, notes)
+
+
+def _check_rows_fit_design(design: RobotDesign, rows: Sequence[BenchRow]) -> None:
+    """A row whose conditions the design cannot take fails before any fit, naming the row."""
+    for row in rows:
+        try:
+            if row.bias_m is not None:
+                replace(design.mechanism, bias_m=row.bias_m)
+            if row.test == "pad_force":
+                pad.steady_adhesion_level(row.voltage_v, design.pads)
+        except ValueError as error:
+            raise ValueError(f"{row.source}: {error}") from None
+
+
+def _residuals(design: RobotDesign, rows: Sequence[BenchRow]) -> tuple[np.ndarray, np.ndarray]:
+    """``(model, residual)`` of every row at ``design``."""
+    model = np.array([math.nan if r.test == "mechanism_drag" else _model_value(design, r) for r in rows])
+    drag = [i for i, r in enumerate(rows) if r.test == "mechanism_drag"]
+    measured = np.array([r.measured for r in rows])
+    scale = measured.copy()
+    if drag:
+        model[drag] = _drag_forces(design, [rows[i] for i in drag])
+        scale[drag] = _drag_scales([rows[i] for i in drag])
+    return model, (model - measured) / scale
+
+
+def _report(base, work, rows, fitted, checks, notes) -> CalibrationReport:
+    model, residual = _residuals(work, rows)
+    role = {i: "check" for i in checks}
+    fields = []
+    for path, test, used, note in fitted:
+        for i in used:
+            role[i] = f"fit {path}"
+        sources = "; ".join(rows[i].source for i in used)
+        fields.append(
+            FittedField(
+                path=path,
+                value=float(work.get(path)),
+                base_value=float(base.get(path)),
+                test=test,
+                rows=tuple(used),
+                rms_residual=float(np.sqrt(np.mean(residual[used] ** 2))),
+                note=f"{note}; fitted to {sources}",
+            )
+        )
+    done = {f.path for f in fields}
+    left = {p: float(base.get(p)) for p in fittable_fields() if p not in done}
+    results = tuple(
+        RowResult(i, r, float(model[i]), float(residual[i]), role.get(i, "check")) for i, r in enumerate(rows)
+    )
+    notes = [*notes, "every other design field is the base design's"]
+    return CalibrationReport(tuple(fields), left, results, tuple(notes))
+
+
+def paper_record(design: RobotDesign, report: CalibrationReport) -> dict:
+    """The record ``data/calibration.json`` holds, from ``calibrate(RobotDesign(), PAPER_BENCH)``.
+
+    The fitted values (keys of :data:`FITTED_FIELDS`), the data used (with sources), what the
+    calibrated model gives for each datum, the assumptions the fit rests on, and the report.
+    """
+    fitted = {key: float(design.get(path)) for key, path in FITTED_FIELDS.items()}
     return {
         "fitted": fitted,
         "data": [d.__dict__ for d in DATA.values()],
         "achieved": achieved(fitted),
         "assumptions": {
-            "bonded_state": actuator.bonded_state,
-            "axial_stretch": actuator.axial_stretch,
-            "idea_bonded_offset_m": IDEA_GEOMETRY.bonded_offset_m,
-            "acrylic_friction_coefficient": pad.SUBSTRATES["acrylic"].friction_coefficient,
+            "bonded_state": design.assembly.bonded_state,
+            "axial_stretch": design.assembly.axial_stretch,
+            "idea_bonded_offset_m": design.actuator.bonded_offset_m,
+            "acrylic_friction_coefficient": design.substrates.acrylic_friction_coefficient,
             "calibration_voltage_v": CALIBRATION_VOLTAGE_V,
             "pad_voltage_v": PAD_VOLTAGE_V,
             "membrane": "relaxed (long-time) quasi-static",
         },
+        "report": report.to_dict(),
     }
 
 

@@ -195,6 +195,29 @@ def _cmd_validate(args) -> int:
     return 0 if args.allow_failures else EXIT_FAILED
 
 
+def _cmd_calibrate(args) -> int:
+    from bistable_robot.atomic import atomic_write, check_writable
+    from bistable_robot.calibration import calibrate, read_bench_csv
+    from bistable_robot.design import RobotDesign, load_design
+
+    check_writable(args.output, "-o")
+    rows = read_bench_csv(args.bench)
+    base = RobotDesign() if args.design is None else load_design(args.design, base=RobotDesign())
+    design, report = calibrate(base, rows)
+    provenance = [f"# calibrated by `bistable-robot calibrate` to {args.bench}:"]
+    provenance += [f"#   {f.path} <- {f.test}, {len(f.rows)} row(s)" for f in report.fitted] or [
+        "#   nothing"
+    ]
+    provenance += [f"#   left at the base design: {p}" for p in report.left_at_base]
+    atomic_write(args.output, "\n".join(provenance) + "\n" + design.to_toml())
+    if args.json:
+        print(json.dumps({**report.to_dict(), "output": args.output}, indent=2))
+    else:
+        print(report.format())
+        print(f"wrote {args.output}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the console script (exposed for tests and docs)."""
     parser = _Parser(
@@ -310,6 +333,26 @@ def build_parser() -> argparse.ArgumentParser:
         "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"
     )
     validate.set_defaults(run=_cmd_validate)
+
+    calibrate = sub.add_parser(
+        "calibrate",
+        help="fit the design to your own bench measurements (a CSV) and write the fitted design",
+        description="Fits what the bench rows identify (electrode width, network-A modulus, pad EA force "
+        "and friction, link width; see docs/calibration.md) and leaves every other field at the base "
+        "design; writes the fitted design as TOML and prints the report.",
+    )
+    calibrate.add_argument(
+        "--bench",
+        required=True,
+        metavar="FILE.csv",
+        help="bench table, header test,bias_m,voltage_v,displacement_m,force_n,substrate (SI units)",
+    )
+    calibrate.add_argument(
+        "--design", metavar="BASE.toml", help="base design (default: the priors, RobotDesign())"
+    )
+    calibrate.add_argument("-o", "--output", required=True, metavar="FITTED.toml", help="the fitted design")
+    calibrate.add_argument("--json", action="store_true", help="print the report as JSON only")
+    calibrate.set_defaults(run=_cmd_calibrate)
 
     add_render_command(sub)
     add_sweep_command(sub)

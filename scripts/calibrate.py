@@ -1,10 +1,12 @@
-"""Fit the free parameters to the calibration data only and store them with that data.
+"""Fit the free parameters to the paper's calibration data only and store them with that data.
 
 Usage: .venv/bin/python scripts/calibrate.py [--output PATH]
 
-Writes bistable_robot/data/calibration.json (the package reads it at run time): the fitted
-values, the data they were fitted to with sources, what the calibrated model gives for each
-datum, and the assumptions of the fit. See bistable_robot/calibration.py for the method.
+Runs ``calibrate(RobotDesign(), PAPER_BENCH)`` (the priors and the paper's five data as bench
+rows) and writes bistable_robot/data/calibration.json (the package reads it at run time): the
+fitted values, the data they were fitted to with sources, what the calibrated model gives for
+each datum, the assumptions of the fit and the fit's report. See
+bistable_robot/calibration.py for the method.
 """
 
 import argparse
@@ -12,7 +14,9 @@ import json
 from pathlib import Path
 
 import bistable_robot
-from bistable_robot.calibration import CALIBRATION_FILE, calibrate
+from bistable_robot.atomic import atomic_write
+from bistable_robot.calibration import CALIBRATION_FILE, PAPER_BENCH, calibrate, paper_record
+from bistable_robot.design import RobotDesign
 
 DEFAULT = Path(bistable_robot.__file__).parent / "data" / CALIBRATION_FILE
 
@@ -21,13 +25,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, default=DEFAULT, help=f"where to write (default {DEFAULT})")
     args = parser.parse_args()
-    record = calibrate()
+    design, report = calibrate(RobotDesign(), PAPER_BENCH)
+    record = paper_record(design, report)
     record["package_version"] = bistable_robot.__version__
-    tmp = args.output.with_suffix(".tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    tmp.replace(args.output)  # atomic: a reader never sees a half-written file
-    for key, value in record["fitted"].items():
-        print(f"{key:32s} {value:.6g}")
+    atomic_write(args.output, json.dumps(record, indent=2) + "\n")  # a reader never sees half a file
+    print(report.format())
     data = {d["key"]: d["value"] for d in record["data"]}
     for key, value in record["achieved"].items():
         print(f"{key:32s} model {value:.6g}  datum {data[key]:.6g}  rel. error {value / data[key] - 1:+.2e}")

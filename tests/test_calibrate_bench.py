@@ -1,0 +1,216 @@
+"""Calibration as a function of a bench table: the paper's table reproduces the stored fit, a drag
+curve from an independent elastica gives back its links' E w^3, pad rows fit only the pads, and
+bad bench files are one line, exit 2 and no file."""
+
+import json
+import math
+import time
+
+import numpy as np
+import pytest
+from elastica_reference import follow, two_inflection_guess
+
+from bistable_robot import calibration, cli, dea, mechanism
+from bistable_robot.calibration import PAPER_BENCH, BenchRow, calibrate, format_bench_csv, read_bench_csv
+from bistable_robot.design import RobotDesign, load_design
+
+HEADER = "test,bias_m,voltage_v,displacement_m,force_n,substrate"
+
+
+def test_paper_table_reproduces_the_stored_calibration():
+    design, report = calibrate(RobotDesign(), PAPER_BENCH)
+    stored = calibration.load()["fitted"]
+    for key, path in calibration.FITTED_FIELDS.items():
+        assert design.get(path) == pytest.approx(stored[key], rel=1e-9), path
+    assert [f.path for f in report.fitted] == list(calibration.FITTED_FIELDS.values())
+    assert report.left_at_base == {"substrates.acrylic_friction_coefficient": 0.4}
+    assert any("acrylic (friction kept at its prior 0.4)" in note for note in report.notes)
+    # Every row meets its datum; each fit names the paper datum it consumed.
+    assert all(abs(r.residual) < 1e-6 for r in report.rows)
+    for fit, row in zip(report.fitted, [0, 1, 2, 3, 4], strict=True):
+        assert fit.rows == (row,) and fit.note.endswith(f"; fitted to {PAPER_BENCH[row].source}")
+    # Nothing but the fitted fields moved.
+    assert set(design.changes_from(RobotDesign())) == set(calibration.FITTED_FIELDS.values())
+
+
+def elastica_drag_curve(params, d):
+    """F_M (N) of four links from the independent solve_bvp elastica (extensible: the Reissner
+    rod with the local strain), continued outward from d = h, in mechanism_force's convention:
+    the force on each link at its guided end projected on the motion axis, times four, positive
+    while the links resist the shuttle's motion toward a5."""
+    h, th0, length = params.bias_m, params.as_cut_angle_rad, params.link_length_m
+
+    def end(value):
+        return 1 - value / length * math.sin(th0), -value / length * math.cos(th0)
+
+    rho = params.axial_compliance
+    start = follow([end(h)], two_inflection_guess(*end(h), amplitude=0.27), rho=rho)[0]
+    up, down = d[d >= h], d[d < h][::-1]
+    results = dict(zip(up, follow([end(v) for v in up], start, rho=rho), strict=True))
+    results.update(zip(down, follow([end(v) for v in down], start, rho=rho), strict=True))
+    fx, fy = np.array([[results[v]["fx"], results[v]["fy"]] for v in d]).T
+    return -4.0 * params.force_unit_n * (fx * math.sin(th0) + fy * math.cos(th0))
+
+
+def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys):
+    base = RobotDesign()
+    true_width = 0.35e-3
+    params = mechanism.MechanismParams(bias_m=4e-3, link_width_m=true_width)  # base E, 2 GPa
+    d = np.linspace(0.1, 1.8, 15) * params.bias_m
+    force = elastica_drag_curve(params, d)
+    # The reference is the curve mechanism_force means (same links, same sign): 2e-4 in test_mechanism.
+    ours = mechanism.mechanism_force(d, bias=4e-3, link_width=true_width, axial_stretch=True)
+    assert np.max(np.abs(ours - force)) / np.max(np.abs(force)) < 1e-3
+    bench = tmp_path / "drag.csv"
+    bench.write_text(
+        HEADER
+        + "\n"
+        + "".join(
+            f"mechanism_drag,0.004,0,{float(x)!r},{float(f)!r},\n" for x, f in zip(d, force, strict=True)
+        )
+    )
+    out = tmp_path / "fitted.toml"
+    start = time.perf_counter()
+    assert cli.main(["calibrate", "--bench", str(bench), "-o", str(out), "--json"]) == 0
+    elapsed = time.perf_counter() - start
+    report = json.loads(capsys.readouterr().out)  # stdout is the JSON alone
+    print(f"calibrate --bench, 15-point drag curve: {elapsed:.1f} s")
+    fitted = load_design(out, base=base)
+    assert set(fitted.changes_from(base)) == {"mechanism.link_width_m"}
+    e_w3 = fitted.mechanism.youngs_modulus_pa * fitted.mechanism.link_width_m**3
+    true_e_w3 = params.youngs_modulus_pa * true_width**3
+    print(f"E w^3 fitted / true - 1 = {e_w3 / true_e_w3 - 1:+.1e}")
+    assert e_w3 == pytest.approx(true_e_w3, rel=0.01)
+    (fit,) = report["fitted"]
+    assert fit["path"] == "mechanism.link_width_m" and fit["test"] == "mechanism_drag"
+    assert "identifies E w^3; w fitted at E = 2e+09 Pa" in fit["note"]
+    assert fit["rms_residual"] < 1e-3
+    assert set(report["left_at_base"]) == set(calibration.fittable_fields()) - {"mechanism.link_width_m"}
+
+
+def pad_law(voltage_v, mu, ea_force_n):
+    """mu (m g + F_EA (V / 2.5 kV)^2) for the paper's pad: 25 mm polyimide disc, 0.028 mm, 1420 kg/m3."""
+    weight = 1420.0 * math.pi * 0.025**2 / 4 * 0.028e-3 * 9.81
+    return mu * (weight + ea_force_n * (voltage_v / 2500.0) ** 2)
+
+
+def test_pad_rows_fit_only_the_pad_fields(tmp_path, capsys):
+    ea_force, mu_paper = 0.9, 0.55  # acrylic at its prior 0.40
+    lines = [HEADER]
+    for volts in (1000.0, 1500.0, 2000.0, 2500.0):
+        lines.append(f"pad_force,,{volts!r},,{pad_law(volts, 0.40, ea_force)!r},acrylic")
+        lines.append(f"pad_force,,{volts!r},,{pad_law(volts, mu_paper, ea_force)!r},paper")
+    bench = tmp_path / "pads.csv"
+    bench.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "pads.toml"
+    assert cli.main(["calibrate", "--bench", str(bench), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "left at the base design: actuator.electrode_width_m = 0.013" in text
+    fitted = load_design(out, base=RobotDesign())
+    assert fitted.changes_from(RobotDesign()).keys() == {
+        "pads.ea_force_at_reference_n",
+        "substrates.paper_friction_coefficient",
+    }
+    assert fitted.pads.ea_force_at_reference_n == pytest.approx(ea_force, rel=1e-9)
+    assert fitted.substrates.paper_friction_coefficient == pytest.approx(mu_paper, rel=1e-9)
+    _, report = calibrate(RobotDesign(), read_bench_csv(bench))
+    assert set(report.left_at_base) == {
+        "actuator.electrode_width_m",
+        "membrane.shear_modulus_a_pa",
+        "substrates.acrylic_friction_coefficient",
+        "mechanism.link_width_m",
+    }
+    assert [r.role for r in report.rows[:2]] == [
+        "fit pads.ea_force_at_reference_n",
+        "fit substrates.paper_friction_coefficient",
+    ]
+
+
+def test_several_actuator_rows_are_least_squares_fits():
+    # Made with the model at a known width and modulus: the fit must find both back, the width
+    # refitted at the fitted modulus since the held rows are away from u = 0.
+    truth = RobotDesign().replace({"actuator.electrode_width_m": 0.02, "membrane.shear_modulus_a_pa": 30e3})
+    rows = [
+        BenchRow("actuator_stroke", voltage_v=v, displacement_m=dea.step_displacement(
+            v, material=truth.membrane, geometry=truth.actuator))
+        for v in (2000.0, 3000.0, 4000.0)
+    ] + [
+        BenchRow("actuator_force", voltage_v=4000.0, displacement_m=u, force_n=float(dea.output_force(
+            u, 4000.0, material=truth.membrane, geometry=truth.actuator)))
+        for u in (0.25e-3, 0.5e-3, 1e-3)
+    ]  # fmt: skip
+    design, report = calibrate(RobotDesign(), rows)
+    assert design.membrane.shear_modulus_a_pa == pytest.approx(30e3, rel=1e-6)
+    assert design.actuator.electrode_width_m == pytest.approx(0.02, rel=1e-6)
+    assert any("refitted at the fitted modulus" in note for note in report.notes)
+
+
+def test_drag_rows_fit_the_width_and_bidea_rows_are_a_check():
+    width = 0.3e-3
+    d = np.linspace(0.2, 1.6, 6) * 4e-3
+    force = mechanism.mechanism_force(d, bias=4e-3, link_width=width, axial_stretch=True)
+    rows = [
+        BenchRow("mechanism_drag", bias_m=4e-3, displacement_m=x, force_n=f)
+        for x, f in zip(d, force, strict=True)
+    ]
+    design, report = calibrate(RobotDesign(), [*rows, PAPER_BENCH[4]])
+    assert design.mechanism.link_width_m == pytest.approx(width, rel=1e-6)
+    assert report.rows[-1].role == "check" and math.isfinite(report.rows[-1].residual)
+    assert any("bidea_stroke residuals are a check" in note for note in report.notes)
+
+
+def test_a_row_names_the_columns_its_test_requires():
+    with pytest.raises(ValueError, match=r"^column substrate: empty; test pad_force requires voltage_v, "):
+        BenchRow("pad_force", voltage_v=2500.0, force_n=0.5)
+    with pytest.raises(ValueError, match=r"^column bias_m: 0.004 is given but test actuator_stroke does not"):
+        BenchRow("actuator_stroke", bias_m=4e-3, voltage_v=4000.0, displacement_m=2.89e-3)
+
+
+def test_bench_csv_round_trip(tmp_path):
+    path = tmp_path / "paper.csv"
+    path.write_text(format_bench_csv(PAPER_BENCH))
+    back = read_bench_csv(path)
+    assert [r.__dict__ | {"source": ""} for r in back] == [r.__dict__ | {"source": ""} for r in PAPER_BENCH]
+    assert back[1].source == "paper.csv row 2"
+
+
+BAD_FILES = {
+    "unknown test": (
+        f"{HEADER}\nactuator_stroke,,4000,0.00289,,\nidea_stroke,,4000,0.00289,,\n",
+        "row 2 (line 3), column test: 'idea_stroke' is not a bench test; allowed: ['actuator_force', "
+        "'actuator_stroke', 'pad_force', 'bidea_stroke', 'mechanism_drag']",
+    ),
+    "missing column": (
+        "test,bias_m,voltage_v,displacement_m,substrate\nactuator_stroke,,4000,0.00289,\n",
+        f"line 1 (header), column force_n: missing; the header is {HEADER}",
+    ),
+    "non-numeric cell": (
+        f"{HEADER}\npad_force,,2500,,0.49,acrylic\npad_force,,2500,,549 mN,paper\n",
+        "row 2 (line 3), column force_n: '549 mN' is not a number (SI units: m, V, N)",
+    ),
+    "negative voltage": (
+        f"{HEADER}\nactuator_stroke,,-4000,0.00289,,\n",
+        "row 1 (line 2), column voltage_v: -4000.0 is negative; allowed: >= 0 V",
+    ),
+    "empty file": ("", f"is empty; its first line must be the header {HEADER}"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_FILES)
+def test_bad_bench_file_is_one_line_exit_2_and_no_file(case, tmp_path, capsys):
+    text, message = BAD_FILES[case]
+    bench = tmp_path / "bench.csv"
+    bench.write_text(text)
+    out = tmp_path / "fitted.toml"
+    assert cli.main(["calibrate", "--bench", str(bench), "-o", str(out)]) == cli.EXIT_BAD_INPUT
+    captured = capsys.readouterr()
+    assert captured.err == f"error: --bench {str(bench)!r} {message}\n"
+    assert captured.out == ""
+    assert not out.exists() and list(tmp_path.iterdir()) == [bench]
+
+
+def test_unwritable_output_fails_before_reading_the_bench(tmp_path, capsys):
+    missing = tmp_path / "no-such.csv"  # never read: the output is checked first
+    out = tmp_path / "absent" / "fitted.toml"
+    assert cli.main(["calibrate", "--bench", str(missing), "-o", str(out)]) == cli.EXIT_BAD_INPUT
+    assert capsys.readouterr().err == f"error: -o {str(out)!r}: the folder {out.parent} does not exist\n"
