@@ -932,6 +932,24 @@ def _residuals(design: RobotDesign, rows: Sequence[BenchRow]) -> tuple[np.ndarra
     return model, (model - measured) / scale
 
 
+def _sources(sources: Sequence[str]) -> str:
+    """The rows' sources joined, a file's consecutive rows as one range ("b.csv rows 1-15")."""
+    parts: list[list] = []  # [file, first, last] or [source]
+    for text in sources:
+        name, sep, number = text.rpartition(" row ")
+        if sep and number.isdigit():
+            if parts and len(parts[-1]) == 3 and parts[-1][0] == name and parts[-1][2] == int(number) - 1:
+                parts[-1][2] = int(number)
+            else:
+                parts.append([name, int(number), int(number)])
+        else:
+            parts.append([text])
+    return "; ".join(
+        p[0] if len(p) == 1 else f"{p[0]} row {p[1]}" if p[1] == p[2] else f"{p[0]} rows {p[1]}-{p[2]}"
+        for p in parts
+    )
+
+
 def _report(base, work, rows, fitted, checks, notes) -> CalibrationReport:
     model, residual = _residuals(work, rows)
     role = {i: "check" for i in checks}
@@ -939,7 +957,7 @@ def _report(base, work, rows, fitted, checks, notes) -> CalibrationReport:
     for path, test, used, note in fitted:
         for i in used:
             role[i] = f"fit {path}"
-        sources = "; ".join(rows[i].source for i in used)
+        sources = _sources([rows[i].source for i in used])
         fields.append(
             FittedField(
                 path=path,

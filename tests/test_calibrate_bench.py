@@ -84,6 +84,7 @@ def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys
     (fit,) = report["fitted"]
     assert fit["path"] == "mechanism.link_width_m" and fit["test"] == "mechanism_drag"
     assert "identifies E w^3; w fitted at E = 2e+09 Pa" in fit["note"]
+    assert fit["note"].endswith("fitted to drag.csv rows 1-15")
     assert fit["rms_residual"] < 1e-3
     assert set(report["left_at_base"]) == set(calibration.fittable_fields()) - {"mechanism.link_width_m"}
 
