@@ -64,7 +64,7 @@ from bistable_robot.dea import DEAGeometry
 from bistable_robot.design import RobotDesign, Substrates
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.errors import NoEquilibriumError
-from bistable_robot.mechanism import MechanismParams, stable_path
+from bistable_robot.mechanism import stable_path
 from bistable_robot.paper import CALIBRATION_KEYS, number
 
 CALIBRATION_FILE = "calibration.json"
@@ -374,19 +374,14 @@ PAPER_BENCH = (
         source=DATA["bidea_stroke_4kv_h4"].source,
     ),
 )
-"""The paper's five calibration data as bench rows."""
+"""The paper's five calibration data as bench rows, in the order of
+:data:`~bistable_robot.paper.CALIBRATION_KEYS`."""
 
 # --- the models each test is compared with -------------------------------------------------------
 
 
 def _bidea(design: RobotDesign, bias_m: float) -> BiDEA:
-    return BiDEA(
-        replace(design.mechanism, bias_m=bias_m),
-        design.membrane,
-        design.actuator,
-        bonded_state=design.assembly.bonded_state,
-        axial_stretch=design.assembly.axial_stretch,
-    )
+    return design.replace({"mechanism.bias_m": bias_m}).bidea()
 
 
 def _pad_weight_n(design: RobotDesign) -> float:
@@ -988,7 +983,7 @@ def paper_record(design: RobotDesign, report: CalibrationReport) -> dict:
     return {
         "fitted": fitted,
         "data": [d.__dict__ for d in DATA.values()],
-        "achieved": achieved(fitted),
+        "achieved": achieved(design),
         "assumptions": {
             "bonded_state": design.assembly.bonded_state,
             "axial_stretch": design.assembly.axial_stretch,
@@ -1002,43 +997,9 @@ def paper_record(design: RobotDesign, report: CalibrationReport) -> dict:
     }
 
 
-def achieved(fitted: dict) -> dict:
-    """What the model built from ``fitted`` gives for each calibration datum (SI units)."""
-    model = _model(fitted)
-    material, geometry = model["material"], model["geometry"]
-    pad_params = model["pad"]
-    normal_load = pad_params.mass_kg * 9.81
-    return {
-        "idea_max_force_4kv": float(
-            dea.output_force(0.0, CALIBRATION_VOLTAGE_V, material=material, geometry=geometry)
-        ),
-        "idea_stroke_4kv": dea.step_displacement(CALIBRATION_VOLTAGE_V, material=material, geometry=geometry),
-        "ea_force_acrylic_2.5kv": float(
-            pad.tangential_capacity(PAD_VOLTAGE_V, model["substrates"]["acrylic"], pad_params, normal_load)
-        ),
-        "ea_force_paper_2.5kv": float(
-            pad.tangential_capacity(PAD_VOLTAGE_V, model["substrates"]["paper"], pad_params, normal_load)
-        ),
-        "bidea_stroke_4kv_h4": bidea.step_stroke(
-            BiDEA(
-                MechanismParams(bias_m=CALIBRATION_BIAS_M, link_width_m=fitted["link_width_m"]),
-                material,
-                geometry,
-            ),
-            CALIBRATION_VOLTAGE_V,
-        ),
-    }
-
-
-def _model(fitted: dict) -> dict:
-    material = replace(Elastomer(), shear_modulus_a_pa=fitted["shear_modulus_a_pa"])
-    geometry = replace(DEAGeometry(), electrode_width_m=fitted["electrode_width_m"])
-    pad_params = replace(pad.PadParams(), ea_force_at_reference_n=fitted["ea_force_at_reference_n"])
-    substrates = dict(pad.SUBSTRATES)
-    substrates["paper"] = pad.Substrate(
-        "paper", fitted["paper_friction_coefficient"], "calibrated to 549 mN at 2.5 kV"
-    )
-    return {"material": material, "geometry": geometry, "pad": pad_params, "substrates": substrates}
+def achieved(design: RobotDesign) -> dict:
+    """What ``design`` gives for each calibration datum (SI units), keyed as :data:`DATA`."""
+    return {key: _model_value(design, row) for key, row in zip(CALIBRATION_KEYS, PAPER_BENCH, strict=True)}
 
 
 @functools.lru_cache(maxsize=1)
@@ -1061,38 +1022,3 @@ FITTED_FIELDS = {
 def calibrated_changes() -> dict[str, float]:
     """``{design path: fitted value}`` of the stored calibration."""
     return {FITTED_FIELDS[key]: value for key, value in load()["fitted"].items()}
-
-
-def calibrated_elastomer() -> Elastomer:
-    """The elastomer with its calibrated network-A modulus."""
-    return _model(load()["fitted"])["material"]
-
-
-def calibrated_geometry() -> DEAGeometry:
-    """The actuator geometry with the calibrated electrode width (shuttle centred)."""
-    return _model(load()["fitted"])["geometry"]
-
-
-def calibrated_pad() -> pad.PadParams:
-    """The EA-pad with its calibrated EA force."""
-    return _model(load()["fitted"])["pad"]
-
-
-def calibrated_substrate(name: str) -> pad.Substrate:
-    """A substrate with its friction coefficient (acrylic: literature prior; paper: calibrated)."""
-    substrates = _model(load()["fitted"])["substrates"]
-    if name not in substrates:
-        raise ValueError(f"substrate={name!r} is unknown; allowed: {sorted(substrates)}")
-    return substrates[name]
-
-
-def calibrated_mechanism(bias_m: float) -> MechanismParams:
-    """The mechanism of bias ``bias_m`` (m) with the calibrated effective link width."""
-    return MechanismParams(bias_m=bias_m, link_width_m=load()["fitted"]["link_width_m"])
-
-
-def calibrated_bidea(bias_m: float, **overrides) -> BiDEA:
-    """The calibrated Bi-DEA of bias ``bias_m`` (m); ``overrides`` replace BiDEA fields."""
-    return replace(
-        BiDEA(calibrated_mechanism(bias_m), calibrated_elastomer(), calibrated_geometry()), **overrides
-    )

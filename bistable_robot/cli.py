@@ -83,10 +83,11 @@ def _cmd_forces(args) -> int:
 
 
 def _cmd_mechanism(args) -> int:
-    from bistable_robot.calibration import calibrated_mechanism
+    from bistable_robot.design import calibrated_design
     from bistable_robot.mechanism import MechanismLookup, MechanismParams, equilibria
 
-    params = MechanismParams(bias_m=args.bias) if args.nominal else calibrated_mechanism(args.bias)
+    calibrated = calibrated_design().replace({"mechanism.bias_m": args.bias}).mechanism
+    params = MechanismParams(bias_m=args.bias) if args.nominal else calibrated
     found = equilibria(params, axial_stretch=not args.inextensible)
     lookup = MechanismLookup.build(params, axial_stretch=not args.inextensible)
     record = {
@@ -128,6 +129,9 @@ OVERRIDE_HELP = (
 )
 
 
+DESIGN_SET_HELP = "a design field and its value, repeatable (a dotted path or a unique leaf name)"
+
+
 def _add_design_arguments(parser: argparse.ArgumentParser, *, set_help: str | None = None) -> None:
     """``--design FILE.toml`` and the repeatable ``--set KEY=VALUE``, as every run command has."""
     parser.add_argument(
@@ -165,15 +169,23 @@ def _overrides(args) -> dict:
     return overrides
 
 
+def _run_design(args):
+    """``--design`` with ``--set`` applied: design fields only (None: the calibrated design)."""
+    changes = _overrides(args)
+    if not changes:
+        return _design(args)
+    from bistable_robot.design import calibrated_design
+
+    return (_design(args) or calibrated_design()).replace(changes)
+
+
 def _cmd_design(args) -> int:
     from bistable_robot.atomic import atomic_write, check_writable
     from bistable_robot.design import calibrated_design
 
     if args.output:
         check_writable(args.output, "-o")
-    base = _design(args) or calibrated_design()
-    design = base.replace(_overrides(args))
-    text = design.to_toml()
+    text = (_run_design(args) or calibrated_design()).to_toml()
     if args.output:
         atomic_write(args.output, text)
     if args.show or not args.output:
@@ -233,6 +245,7 @@ def _cmd_validate(args) -> int:
     from bistable_robot.sweep import ignore_sigint, stop_executor
 
     ids = validation.check_ids(args.ids.split(",") if args.ids else None)
+    design = _run_design(args)
     if args.json and args.json != "-":
         check_writable(args.json, "--json")
     pool = ProcessPoolExecutor(max_workers=args.workers, initializer=ignore_sigint)
@@ -243,7 +256,7 @@ def _cmd_validate(args) -> int:
                 bar.total = total
                 bar.update(done - bar.n)
 
-            table = validation.validate(ids, executor=pool, progress=progress)
+            table = validation.validate(ids, executor=pool, progress=progress, design=design)
     except BaseException:
         stop_executor(pool)  # Ctrl-C or a failed run: no queued run goes on, no worker is left
         raise
@@ -600,6 +613,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument(
         "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"
     )
+    _add_design_arguments(validate, set_help=DESIGN_SET_HELP)
     validate.set_defaults(run=_cmd_validate)
 
     design = sub.add_parser(
@@ -611,7 +625,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     design.add_argument("--show", action="store_true", help="print the TOML (the default without -o)")
     design.add_argument("-o", "--output", metavar="FILE.toml", help="write the TOML to this file")
-    _add_design_arguments(design, set_help="a design field and its value, repeatable (dotted or unique leaf)")
+    _add_design_arguments(design, set_help=DESIGN_SET_HELP)
     design.set_defaults(run=_cmd_design)
 
     calibrate = sub.add_parser(

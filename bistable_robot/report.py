@@ -19,15 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from bistable_robot import __version__, bidea, dea, pad
-from bistable_robot.calibration import (
-    DATA,
-    calibrated_bidea,
-    calibrated_elastomer,
-    calibrated_geometry,
-    calibrated_pad,
-    calibrated_substrate,
-)
+from bistable_robot.design import calibrated_design
 from bistable_robot.errors import NoEquilibriumError
+from bistable_robot.paper import number
 
 BIASES_M = (4e-3, 4.5e-3)
 """The two shuttle biases h (m) of the paper's robot."""
@@ -39,15 +33,22 @@ STROKE_CURVE_VOLTAGES_V = (1000.0, 2000.0, 3000.0, 3500.0, 4000.0)
 """Step voltages (V) of the stroke-voltage curves of :func:`bidea_predictions` (Fig. 6a)."""
 
 PAPER = {
-    "stroke_4kv_h4": DATA["bidea_stroke_4kv_h4"].value,
-    "stroke_4kv_h4.5": 6.71e-3,
-    "max_force_h4": 0.400,
-    "max_force_h4.5": 0.630,
-    "idea_stroke_4kv": DATA["idea_stroke_4kv"].value,
-    "idea_max_force": DATA["idea_max_force_4kv"].value,
+    "stroke_4kv_h4": number("bidea_stroke_4kv_h4").si,
+    "stroke_4kv_h4.5": number("bidea_stroke_4kv_h4.5").si,
+    "max_force_h4": number("bidea_max_force_h4").si,
+    "max_force_h4.5": number("bidea_max_force_h4.5").si,
+    "idea_stroke_4kv": number("idea_stroke_4kv").si,
+    "idea_max_force": number("idea_max_force_4kv").si,
 }
-"""The paper's numbers (m, N) in the table of :func:`bidea_predictions`, by row id; the ones
-fitted come from :data:`~bistable_robot.calibration.DATA`, the rest are Figs. 6a and 6c."""
+"""The paper's numbers (m, N) in the table of :func:`bidea_predictions`, by row id, from the one
+table of them (:mod:`bistable_robot.paper`)."""
+
+
+def _bidea(bias_m: float, **assembly):
+    """The calibrated design's Bi-DEA at ``bias_m`` (m), its assembly changed as given."""
+    changes = {"mechanism.bias_m": bias_m} | {f"assembly.{k}": v for k, v in assembly.items()}
+    return calibrated_design().replace(changes).bidea()
+
 
 CALIBRATION_IDS = {"idea_stroke_4kv", "idea_max_force", "stroke_4kv_h4"}
 """Rows of :func:`bidea_predictions` whose paper number was used to fit a parameter."""
@@ -60,7 +61,7 @@ def force_law_rows() -> tuple[list[dict], list[str]]:
     """Every number of the figure as rows ``panel, series, x, y`` (SI units), and summary lines."""
     rows, lines = [], []
     for bias in BIASES_M:
-        actuator = calibrated_bidea(bias)
+        actuator = _bidea(bias)
         # The bi-stable part of the curve: a1 to a little past a5 (beyond, the links go taut
         # and the force runs to tens of newtons, which would flatten the plot).
         d = np.linspace(0.0, 1.7 * bias, 201)
@@ -88,7 +89,7 @@ def force_law_rows() -> tuple[list[dict], list[str]]:
             f"max output force {force * 1e3:.0f} mN at {where * 1e3:.2f} mm"
         )
     # The calibrated geometry is the I-DEA's: shuttle centred, no links.
-    material, idea_geometry = calibrated_elastomer(), calibrated_geometry()
+    material, idea_geometry = calibrated_design().membrane, calibrated_design().actuator
     idea_stroke = dea.step_displacement(ACTUATOR_VOLTAGE_V, material=material, geometry=idea_geometry)
     u = np.linspace(0.0, idea_stroke, 121)
     rows += [
@@ -99,11 +100,12 @@ def force_law_rows() -> tuple[list[dict], list[str]]:
     ]
     blocked = float(dea.output_force(0.0, ACTUATOR_VOLTAGE_V, material=material, geometry=idea_geometry))
     lines.append(f"I-DEA at 4 kV: stroke {idea_stroke * 1e3:.2f} mm, blocked force {blocked * 1e3:.0f} mN")
-    pad_params = calibrated_pad()
+    design = calibrated_design()
+    pad_params = design.pads
     volts = np.linspace(0.0, pad_params.reference_voltage_v, 51)
     for name in ("paper", "acrylic"):
         capacity = pad.tangential_capacity(
-            volts, calibrated_substrate(name), pad_params, pad_params.mass_kg * 9.81
+            volts, design.substrates.substrate(name), pad_params, pad_params.mass_kg * 9.81
         )
         rows += [
             {"panel": "pad", "series": name, "x": x, "y": y} for x, y in zip(volts, capacity, strict=True)
@@ -184,7 +186,7 @@ def bidea_prediction(bias_m: float, voltage_v: float, *, bonded_state: str = "a5
     Raises:
         NoEquilibriumError: No equilibrium at ``voltage_v``, or no snap-through voltage.
     """
-    actuator = calibrated_bidea(bias_m, bonded_state=bonded_state)
+    actuator = _bidea(bias_m, bonded_state=bonded_state)
     stroke, force, where, rest = _step(actuator, voltage_v)
     return {
         "bias_m": bias_m,
@@ -197,7 +199,7 @@ def bidea_prediction(bias_m: float, voltage_v: float, *, bonded_state: str = "a5
         "voltage_off_rest_m": rest,
         "snap_through_voltage_v": bidea.snap_through_voltage(actuator),
         "idea_stroke_m": dea.step_displacement(
-            voltage_v, material=actuator.material, geometry=calibrated_geometry()
+            voltage_v, material=actuator.material, geometry=calibrated_design().actuator
         ),
     }
 
@@ -251,7 +253,7 @@ def bidea_predictions() -> dict:
         ``bidea``, each bias's :func:`_actuator_numbers` (keys ``h4``, ``h4.5``); ``sensitivity``,
         the same with inextensible links and with the membrane bonded at a1.
     """
-    material, geometry = calibrated_elastomer(), calibrated_geometry()
+    material, geometry = calibrated_design().membrane, calibrated_design().actuator
     idea = {
         "stroke_4kv_m": dea.step_displacement(ACTUATOR_VOLTAGE_V, material=material, geometry=geometry),
         "max_force_n": float(dea.output_force(0.0, ACTUATOR_VOLTAGE_V, material=material, geometry=geometry)),
@@ -261,9 +263,9 @@ def bidea_predictions() -> dict:
         },
         "pull_in_voltage_v": dea.pull_in_voltage(material=material, geometry=geometry),
     }
-    model = {f"h{h * 1e3:g}": _actuator_numbers(calibrated_bidea(h)) for h in BIASES_M}
+    model = {f"h{h * 1e3:g}": _actuator_numbers(_bidea(h)) for h in BIASES_M}
     sensitivity = {
-        f"{name} h{h * 1e3:g}": _actuator_numbers(calibrated_bidea(h, **change))
+        f"{name} h{h * 1e3:g}": _actuator_numbers(_bidea(h, **change))
         for name, change in (
             ("inextensible links", {"axial_stretch": False}),
             ("bonded at a1", {"bonded_state": "a1"}),

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bistable_robot import benches, pad
-from bistable_robot.calibration import DATA, PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
+from bistable_robot.calibration import DATA, PAD_VOLTAGE_V
+from bistable_robot.design import calibrated_design
 from bistable_robot.paper import number
 
 CALIBRATION_TOLERANCE = 0.03
@@ -49,12 +50,12 @@ enough cycles for the 83 mm of travel that take the whole robot through the sect
 PAYLOAD_FREQUENCY_HZ = 0.5
 
 
-def _crawl(scenario: str, frequency: float, cycles: int | None = None) -> dict:
+def _crawl(scenario: str, frequency: float, cycles: int | None = None, design=None) -> dict:
     from bistable_robot.errors import SimulationError
     from bistable_robot.simulator import simulate
 
     cycles = cycles or (3 if frequency < 0.5 else 4)
-    summary = simulate(scenario, frequency=frequency, cycles=cycles).summary
+    summary = simulate(scenario, frequency=frequency, cycles=cycles, design=design).summary
     if summary["fell"]:  # no speed to compare: the table must not go on without it
         raise SimulationError(
             f"{scenario} at {frequency:g} Hz: {summary['fell_reason']} at t={summary['fell_at_s']:.6g} s"
@@ -62,40 +63,58 @@ def _crawl(scenario: str, frequency: float, cycles: int | None = None) -> dict:
     return summary
 
 
-def _drag(bias_m: float) -> dict:
-    d, force = benches.mechanism_drag(bias_m)
+def _drag(bias_m: float, design=None) -> dict:
+    d, force = benches.mechanism_drag(bias_m, design=design)
     return {"d_m": d.tolist(), "force_n": force.tolist()}
 
 
-def _runs() -> dict[tuple, tuple[Callable, tuple]]:
-    """Every independent run: key -> (function, arguments)."""
-    runs: dict[tuple, tuple[Callable, tuple]] = {}
+def _pad_capacity(surface: str, design=None) -> float:
+    """The pad law's tangential capacity (N) at 2.5 kV under the pad's own weight, as the
+    paper's drag test of Fig. 8 pressed it."""
+    design = calibrated_design() if design is None else design
+    weight = design.pads.mass_kg * 9.81
+    surface = design.substrates.substrate(surface)
+    return float(pad.tangential_capacity(PAD_VOLTAGE_V, surface, design.pads, weight))
+
+
+def _runs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
+    """Every independent run for ``design`` (default the calibrated one): key -> (function,
+    arguments, keyword arguments)."""
+    runs: dict[tuple, tuple[Callable, tuple, dict]] = {}
+    kw = {"design": design}
     for (name, bias), volts in itertools.product(DEAS.items(), STEP_VOLTAGES_V):
-        runs["stroke", name, volts] = (benches.free_stroke, (bias, volts))
+        runs["stroke", name, volts] = (benches.free_stroke, (bias, volts), kw)
     for (name, bias), u in itertools.product(DEAS.items(), HELD_DISPLACEMENTS_M):
-        runs["held", name, u] = (benches.held_force, (bias, u))
+        runs["held", name, u] = (benches.held_force, (bias, u), kw)
     for (name, bias), f in itertools.product(DEAS.items(), WAVE_FREQUENCIES_HZ):
-        runs["wave", name, f] = (benches.square_wave_amplitude, (bias, f))
+        runs["wave", name, f] = (benches.square_wave_amplitude, (bias, f), kw)
     for scenario, f in itertools.product(
         ("horizontal-paper", "horizontal-acrylic", "vertical-acrylic"), CRAWL_FREQUENCIES_HZ
     ):
-        runs["crawl", scenario, f] = (_crawl, (scenario, f))
-    runs["crawl", "gap-acrylic", GAP_FREQUENCY_HZ] = (_crawl, ("gap-acrylic", GAP_FREQUENCY_HZ, GAP_CYCLES))
+        runs["crawl", scenario, f] = (_crawl, (scenario, f), kw)
+    runs["crawl", "gap-acrylic", GAP_FREQUENCY_HZ] = (
+        _crawl,
+        ("gap-acrylic", GAP_FREQUENCY_HZ, GAP_CYCLES),
+        kw,
+    )
     runs["crawl", "vertical-acrylic-payload", PAYLOAD_FREQUENCY_HZ] = (
         _crawl,
         ("vertical-acrylic-payload", PAYLOAD_FREQUENCY_HZ),
+        kw,
     )
     for name in ("h4", "h4.5"):
-        runs["drag", name] = (_drag, (DEAS[name],))
+        runs["drag", name] = (_drag, (DEAS[name],), kw)
+    for surface in ("paper", "acrylic"):
+        runs["pad", surface] = (_pad_capacity, (surface,), kw)
     return runs
 
 
 RUNS = _runs()
 
 
-def _call(item: tuple[Callable, tuple]):
-    function, args = item
-    return function(*args)
+def _call(item: tuple[Callable, tuple, dict]):
+    function, args, kwargs = item
+    return function(*args, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -154,12 +173,6 @@ def _speeds(r: dict, scenario: str) -> np.ndarray:
 
 def _crawl_needs(*scenarios):
     return lambda: [("crawl", s, f) for s in scenarios for f in CRAWL_FREQUENCIES_HZ]
-
-
-def _pad_capacity(surface: str) -> float:
-    params = calibrated_pad()
-    weight = params.mass_kg * 9.81  # the drag test pressed the pad with its own weight only
-    return float(pad.tangential_capacity(PAD_VOLTAGE_V, calibrated_substrate(surface), params, weight))
 
 
 def _amplitude_falls(r: dict) -> bool:
@@ -274,10 +287,10 @@ ROWS = (
         _held_needs("h4.5"), lambda r: np.max(_held_curve(r, "h4.5")), 1e3),
     Row("ea_force_paper_2.5kv", "EA-pad tangential force on paper at 2.5 kV (Fig. 8)", "mN",
         PAPER["ea_force_paper_2.5kv"],
-        lambda: [], lambda r: _pad_capacity("paper"), 1e3),
+        lambda: [("pad", "paper")], lambda r: r["pad", "paper"], 1e3),
     Row("ea_force_acrylic_2.5kv", "EA-pad tangential force on acrylic at 2.5 kV (Fig. 8)", "mN",
         PAPER["ea_force_acrylic_2.5kv"],
-        lambda: [], lambda r: _pad_capacity("acrylic"), 1e3),
+        lambda: [("pad", "acrylic")], lambda r: r["pad", "acrylic"], 1e3),
     Row("speed_horizontal_paper_1hz", "crawl speed, horizontal, paper, 1 Hz (Fig. 11)", "mm/s",
         PAPER["speed_horizontal_paper_1hz"],
         _crawl_needs("horizontal-paper"), lambda r: r["crawl", "horizontal-paper", 1.0]["speed_mm_s"]),
@@ -301,7 +314,7 @@ ROWS = (
     Row("trend_bidea_force_rises_after_1mm", "Bi-DEA force beyond 1 mm exceeds its blocked force (Fig. 6c)",
         "-", None, _held_needs("h4", "h4.5"), _rises_after_1mm),
     Row("trend_ea_paper_above_acrylic", "EA-pad holds more on paper than on acrylic (Fig. 8)", "-", None,
-        lambda: [], lambda r: _pad_capacity("paper") > _pad_capacity("acrylic")),
+        lambda: [("pad", "paper"), ("pad", "acrylic")], lambda r: r["pad", "paper"] > r["pad", "acrylic"]),
     Row("trend_speed_peak_1hz", "speed rises 0.1 -> 1 Hz, 2 Hz 0-30 % lower (Fig. 11, paper)", "-", None,
         _crawl_needs("horizontal-paper"), _speed_peak_1hz),
     Row("trend_vertical_below_horizontal", "climbing slower than horizontal crawling on acrylic, 0.1-2 Hz",
@@ -327,15 +340,17 @@ def check_ids(ids: Iterable[str] | None) -> list[str]:
     return wanted
 
 
-def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=None) -> dict:
-    """Results of the runs ``keys`` (see :data:`RUNS`), in parallel on ``executor`` (default:
-    one process per core). ``progress(done, total)`` is called as runs finish."""
+def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=None, design=None) -> dict:
+    """Results of the runs ``keys`` (see :data:`RUNS`) of ``design`` (default the calibrated
+    one), in parallel on ``executor`` (default: one process per core). ``progress(done, total)``
+    is called as runs finish."""
+    runs = RUNS if design is None else _runs(design)
     keys = list(dict.fromkeys(keys))
     owned = executor is None
     if owned:
         executor = ProcessPoolExecutor(max_workers=min(os.cpu_count() or 1, max(1, len(keys))))
     try:
-        futures = {key: executor.submit(_call, RUNS[key]) for key in keys}
+        futures = {key: executor.submit(_call, runs[key]) for key in keys}
         results = {}
         for done, (key, future) in enumerate(futures.items(), start=1):
             results[key] = future.result()
@@ -348,16 +363,23 @@ def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=No
 
 
 def validate(
-    ids: Iterable[str] | None = None, executor: Executor | None = None, progress=None, results=None
+    ids: Iterable[str] | None = None,
+    executor: Executor | None = None,
+    progress=None,
+    results=None,
+    design=None,
 ) -> list[dict]:
     """The table: one dict per row with ``id``, ``quantity``, ``unit``, ``paper``, ``sim``,
     ``kind``, ``rel_error`` (None for trends), ``passed`` and, for numeric rows, ``tolerance``.
 
-    ``results``: the outcome of :func:`run_all` if already computed (then nothing is run)."""
+    ``results``: the outcome of :func:`run_all` if already computed (then nothing is run).
+    ``design``: the robot (default the calibrated design); a row's ``kind`` still says what the
+    package's calibration fitted, whatever design is run."""
     wanted = check_ids(ids)
     rows = [row for row in ROWS if row.id in wanted]
     if results is None:
-        results = run_all(itertools.chain.from_iterable(row.needs() for row in rows), executor, progress)
+        needs = itertools.chain.from_iterable(row.needs() for row in rows)
+        results = run_all(needs, executor, progress, design=design)
     table = []
     for row in rows:
         value = row.read(results)

@@ -26,7 +26,8 @@ import numpy as np
 
 from bistable_robot import pad, validation
 from bistable_robot.atomic import atomic_write, write_between_markers
-from bistable_robot.calibration import PAD_VOLTAGE_V, calibrated_pad, calibrated_substrate
+from bistable_robot.calibration import PAD_VOLTAGE_V
+from bistable_robot.design import calibrated_design
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
 SENSITIVITY = {"pads.release_time_s": 0.1}
@@ -119,13 +120,15 @@ def fig_6c(r: dict, out: Path) -> None:
 
 
 def fig_8(out: Path) -> None:
-    params = calibrated_pad()
+    params = calibrated_design().pads
     weight = params.mass_kg * 9.81
     volts = np.linspace(0.0, PAD_VOLTAGE_V, 11)
     fig, ax = plt.subplots(figsize=(5, 3.6))
     rows = []
     for surface, paper in (("paper", 549.0), ("acrylic", 490.0)):
-        force = pad.tangential_capacity(volts, calibrated_substrate(surface), params, weight)
+        force = pad.tangential_capacity(
+            volts, calibrated_design().substrates.substrate(surface), params, weight
+        )
         ax.plot(volts / 1e3, force * 1e3, "o-", label=f"model, {surface}")
         ax.plot([2.5], [paper], "kx")
         rows += [[surface, v, f"{y:.6e}"] for v, y in zip(volts, force, strict=True)]

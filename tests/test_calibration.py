@@ -6,6 +6,7 @@ import pytest
 from scipy.constants import epsilon_0
 
 from bistable_robot import calibration, pad
+from bistable_robot.design import calibrated_design
 from bistable_robot.design import RobotDesign
 from bistable_robot.elastomer import Elastomer
 
@@ -22,8 +23,8 @@ def test_record_lists_exactly_the_calibration_data(record):
 
 
 def test_calibrated_model_meets_every_datum(record):
-    """Recomputed now from the fitted values, not read back from the record."""
-    achieved = calibration.achieved(record["fitted"])
+    """Recomputed now from the calibrated design, not read back from the record."""
+    achieved = calibration.achieved(calibrated_design())
     for key, datum in calibration.DATA.items():
         assert achieved[key] == pytest.approx(datum.value, rel=1e-3), key
 

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from bistable_robot import bidea, dea
-from bistable_robot.calibration import calibrated_geometry
 from bistable_robot.cli import main
+from bistable_robot.design import calibrated_design
 from bistable_robot.gait import Voltages
 from bistable_robot.simulator import BENCHES, SCENARIOS, VERTICAL_SCENARIOS, Simulator, simulate
 
@@ -158,7 +158,7 @@ def test_actuator_bench_free_stroke_of_the_idea_is_the_quasi_static_one():
         for _ in range(round(5.0 / sim.model.opt.timestep)):
             sim.step(Voltages(0.0, 4000.0, 0.0, 0.0))
         material = sim.actuator.material
-        expected = dea.step_displacement(4000.0, material=material, geometry=calibrated_geometry())
+        expected = dea.step_displacement(4000.0, material=material, geometry=calibrated_design().actuator)
         assert expected == pytest.approx(2.89e-3, rel=1e-3)  # the calibration datum
         assert expected > 1e-3
         assert sim.shuttle_u_m == pytest.approx(expected, rel=0.03)

@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bistable_robot import dea
-from bistable_robot.calibration import calibrated_bidea, calibrated_elastomer, calibrated_geometry
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.dea_kernel import ScalarDEA
+from bistable_robot.design import calibrated_design
 from bistable_robot.elastomer import Elastomer
 
 MATERIAL = Elastomer(shear_modulus_a_pa=21.2e3)
@@ -62,7 +62,7 @@ def test_wrinkled_sector_and_blocked_force_agree():
     assert force == pytest.approx(expected, rel=1e-12)
 
 
-CALIBRATED = calibrated_elastomer()
+CALIBRATED = calibrated_design().membrane
 GRID_VOLTAGES_V = list(itertools.product((0.0, 2500.0, 6000.0), repeat=2))
 """Sector I and II voltages (V): off, mid-range, and past the pull-in (tension clipped to 0)."""
 
@@ -77,7 +77,9 @@ def _grid_states(geometry):
 
 
 @pytest.mark.parametrize(
-    "geometry", [calibrated_bidea(4e-3).membrane_geometry, calibrated_geometry()], ids=["bidea", "idea"]
+    "geometry",
+    [calibrated_design().bidea().membrane_geometry, calibrated_design().actuator],
+    ids=["bidea", "idea"],
 )
 def test_kernel_equals_vectorised_model_on_a_grid_of_states(geometry):
     """The simulator's two kernels (calibrated membrane, on the Bi-DEA and on the bare frame)
