@@ -24,18 +24,20 @@ from pathlib import Path
 import mujoco
 from bistable_robot.models import MODELS_DIR
 
+from bistable_robot.design import calibrated_design
 from bistable_robot.gait import Voltages
+from bistable_robot.model_builder import build_model
+from bistable_robot.scenes import SimSettings
 from bistable_robot.simulator import SCENARIOS, Simulator
 
 PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
 
 
 def builtin_model(scenario: str) -> mujoco.MjModel:
-    """The scene with the built-in shuttle servo instead of the user actuator."""
+    """The scene with the built-in shuttle servo instead of the user actuator, built for the
+    same (calibrated) design as the full model."""
     path = MODELS_DIR / SCENARIOS[scenario]
-    assets = {p.name: p.read_bytes() for p in MODELS_DIR.glob("*.xml")}
-    text = path.read_text().replace('file="robot.xml"', 'file="robot_builtin.xml"')
-    return mujoco.MjModel.from_xml_string(text, assets)
+    return build_model(path, calibrated_design(), SimSettings(), builtin=True)
 
 
 def rate_full(sim: Simulator, steps: int) -> float:
