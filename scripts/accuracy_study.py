@@ -49,6 +49,7 @@ from bistable_robot import benches
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
+from bistable_robot.scenes import SETTING_NAMES
 
 REFERENCE = {"timestep": 1.25e-5, "step_timestep": 3.125e-6}
 HALF_STEP_CHECK = {"timestep": 6.25e-6, "step_timestep": 1.5625e-6}
@@ -66,18 +67,9 @@ CRAWLS = {
 STEP_SECONDS = 0.5
 REST_SECONDS = 1.0
 TABLE_START, TABLE_END = "<!-- tables:start -->", "<!-- tables:end -->"
-SETTING_KEYS = (
-    "integrator",
-    "timestep",
-    "step_timestep",
-    "cone",
-    "impratio",
-    "noslip_iterations",
-    "lookup_points",
-    "lookup_interpolation",
-    "fidelity",
-)
-"""The fields of a setting (besides its study), in label and CSV column order."""
+SETTING_KEYS = ("step_timestep", *SETTING_NAMES)
+"""The fields of a setting (besides its study), in label and CSV column order: the step
+bench's own timestep, then the fields of :class:`bistable_robot.scenes.SimSettings`."""
 
 
 def settings_grid() -> list[dict]:

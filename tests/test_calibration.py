@@ -6,8 +6,7 @@ import pytest
 from scipy.constants import epsilon_0
 
 from bistable_robot import calibration, pad
-from bistable_robot.design import calibrated_design
-from bistable_robot.design import RobotDesign
+from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.elastomer import Elastomer
 
 

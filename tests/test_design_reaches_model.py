@@ -89,3 +89,31 @@ def test_the_builder_sets_the_designs_numbers_into_the_model():
         mujoco.mj_forward(m, sim.data)
         assert sim.data.geom_xpos[ceiling, 2] - m.geom_size[ceiling, 2] == pytest.approx(5e-3, abs=1e-12)
         assert m.body_subtreemass[m.body("frame").id] == pytest.approx(design.bodies.robot_mass_kg, rel=1e-12)
+
+
+def test_a_design_file_read_back_gives_a_bit_identical_run(tmp_path):
+    """``bistable-robot design -o`` then ``--design``: the same run, bit for bit, as the design
+    in memory (floats are written by repr)."""
+    from bistable_robot.cli import main
+    from bistable_robot.design import load_design
+    from bistable_robot.simulator import simulate
+
+    path = tmp_path / "d.toml"
+    argv = ["design", "--set", "release_time_s=0.1234567890123", "--set", "link_width_m=2.7e-4"]
+    assert main([*argv, "-o", str(path)]) == 0
+    design = calibrated_design().replace({"release_time_s": 0.1234567890123, "link_width_m": 2.7e-4})
+    assert load_design(path) == design
+    a = simulate("horizontal-paper", frequency=2.0, cycles=2, design=load_design(path))
+    b = simulate("horizontal-paper", frequency=2.0, cycles=2, design=design)
+    np.testing.assert_array_equal(a.frame_x_m, b.frame_x_m)
+    np.testing.assert_array_equal(a.shuttle_u_m, b.shuttle_u_m)
+    assert a.summary["design_sha256"] == b.summary["design_sha256"] == design.digest
+
+
+def test_the_gaits_default_delay_is_the_designs_pad_engage_time():
+    from bistable_robot.scenes import run_inputs
+
+    slow = calibrated_design().replace({"pads.engage_time_s": 0.1})
+    assert run_inputs("horizontal-paper", frequency=1.0, design=slow).gait.actuator_delay_s == 0.1
+    given = run_inputs("horizontal-paper", frequency=1.0, design=slow, overrides={"actuator_delay_s": 0.0})
+    assert given.gait.actuator_delay_s == 0.0
