@@ -2,12 +2,14 @@
 
 Physics modules (pure numpy/scipy, SI units): :mod:`~bistable_robot.beam`,
 :mod:`~bistable_robot.mechanism`, :mod:`~bistable_robot.elastomer`, :mod:`~bistable_robot.dea`,
-:mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; fitted parameters in
-:mod:`~bistable_robot.calibration`.
+:mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; the robot as data in
+:mod:`~bistable_robot.design` (:func:`calibrated_design` is the package's robot); fitting it to
+bench data in :mod:`~bistable_robot.calibration`.
 """
 
 from importlib.metadata import version as _version
 
+from bistable_robot.design import RobotDesign, calibrated_design, load_design
 from bistable_robot.envs import register_envs as _register_envs
 from bistable_robot.errors import NoEquilibriumError, NoSolutionError, SimulationError
 from bistable_robot.mechanism import MechanismParams, mechanism_force
@@ -30,8 +32,11 @@ __all__ = [
     "MechanismParams",
     "NoEquilibriumError",
     "NoSolutionError",
+    "RobotDesign",
     "SimulationError",
     "__version__",
+    "calibrated_design",
+    "load_design",
     "mechanism_force",
     "simulate",
 ]
