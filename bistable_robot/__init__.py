@@ -2,7 +2,8 @@
 
 Physics modules (pure numpy/scipy, SI units): :mod:`~bistable_robot.beam`,
 :mod:`~bistable_robot.mechanism`, :mod:`~bistable_robot.elastomer`, :mod:`~bistable_robot.dea`,
-:mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; fitted parameters in
+:mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; bench measurements in
+:mod:`~bistable_robot.bench`, the fits to them and the fitted parameters in
 :mod:`~bistable_robot.calibration`.
 """
 

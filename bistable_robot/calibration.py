@@ -1,13 +1,13 @@
 """Calibration as a function: a design and a table of bench measurements in, the fitted design
-and a report out.
+and a report out; and the stored calibration of the package's default robot.
 
-:func:`calibrate` fits what the rows of a bench table identify (:data:`BENCH_TESTS`) and leaves
-every other field at the base design's value. The paper's five calibration data are one such
-table, :data:`PAPER_BENCH` (FIELD_NOTES section 1; nothing else of the paper is used, so every
-other comparison with the paper is a prediction):
+:func:`calibrate` fits what the rows of a bench table (:mod:`bistable_robot.bench`) identify
+and leaves every other field at the base design's value. The paper's five calibration data are
+one such table, :data:`~bistable_robot.bench.PAPER_BENCH` (FIELD_NOTES section 1; nothing else
+of the paper is used, so every other comparison with the paper is a prediction):
 
 =============================  ==========================================================
-field fitted                   row of :data:`PAPER_BENCH` (paper datum)
+field fitted                   row of ``PAPER_BENCH`` (paper datum)
 =============================  ==========================================================
 ``electrode_width_m``          ``actuator_force``: I-DEA maximum force 180 mN at 4 kV, u = 0
 ``shear_modulus_a_pa``         ``actuator_stroke``: I-DEA step displacement 2.89 mm at 4 kV
@@ -36,32 +36,41 @@ Fit rules, in this order (each fit uses the fields fitted before it):
    and w apart: w is fitted at the base design's E. If both kinds of rows are given, the width
    is fitted to the drag rows and the ``bidea_stroke`` rows are reported as a check.
 
-:func:`read_bench_csv` reads a user's table; ``scripts/calibrate.py`` runs
-``calibrate(RobotDesign(), PAPER_BENCH)`` and writes ``data/calibration.json``; :func:`load`
-reads it, and the ``calibrated_*`` functions build the calibrated model.
+The module holds, in this order: the model each bench test is compared with (what a design
+gives for a row), the fits (the rules above; the public ``fit_*`` are each fit to the paper's
+rows alone), the report (:class:`CalibrationReport`, :func:`calibrate`), and the stored record.
+``scripts/calibrate.py`` runs ``calibrate(RobotDesign(), PAPER_BENCH)`` and writes
+``data/calibration.json`` (:func:`paper_record`: the fitted values, the data :data:`DATA`, what
+the fitted design gives for each datum); :func:`load` reads it, and :func:`calibrated_changes`
+gives the fitted fields that :func:`~bistable_robot.design.calibrated_design` applies.
 """
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import functools
-import io
 import json
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
 from bistable_robot import bidea, dea, pad
-from bistable_robot._checks import require_finite
+from bistable_robot.bench import (
+    BENCH_COLUMNS,
+    BENCH_TESTS,
+    CALIBRATION_VOLTAGE_V,
+    PAD_VOLTAGE_V,
+    PAPER_BENCH,
+    SUBSTRATE_NAMES,
+    BenchRow,
+)
 from bistable_robot.bidea import BiDEA
 from bistable_robot.dea import DEAGeometry
-from bistable_robot.design import RobotDesign, Substrates
+from bistable_robot.design import RobotDesign
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.errors import NoEquilibriumError
 from bistable_robot.mechanism import stable_path
@@ -85,9 +94,6 @@ class Datum:
 DATA = {key: Datum(key, number(key).si, number(key).si_unit, number(key).source) for key in CALIBRATION_KEYS}
 """The paper's calibration data (:mod:`bistable_robot.paper`), in SI units."""
 
-CALIBRATION_VOLTAGE_V = number("actuator_voltage").si
-PAD_VOLTAGE_V = number("pad_voltage").si
-CALIBRATION_BIAS_M = 4e-3
 IDEA_GEOMETRY = DEAGeometry(bonded_offset_m=0.0)
 """The I-DEA: same frame and membrane as the Bi-DEA, no links, shuttle centred (assumed)."""
 
@@ -97,285 +103,6 @@ LINK_WIDTH_SCAN_M = (0.1e-3, 0.6e-3)
 """Link widths (m) scanned for a Bi-DEA stroke (the drawn 0.6 mm and six times thinner)."""
 PRIOR_FRICTION = ("acrylic",)
 """Substrates whose friction coefficient keeps its prior: their pad rows fit the EA force."""
-
-# --- bench tables ------------------------------------------------------------------------------
-
-BENCH_COLUMNS = ("test", "bias_m", "voltage_v", "displacement_m", "force_n", "substrate")
-"""The header of a bench CSV (SI units: m, V, N)."""
-_NUMERIC = ("bias_m", "voltage_v", "displacement_m", "force_n")
-SUBSTRATE_NAMES = tuple(f.name.removesuffix("_friction_coefficient") for f in dataclasses.fields(Substrates))
-
-
-@dataclass(frozen=True)
-class BenchTest:
-    """One kind of bench measurement: the columns it needs and the field it identifies.
-
-    Attributes:
-        name: The ``test`` cell.
-        required: Columns that must hold a value.
-        optional: Columns that may (every other column must be empty).
-        measured: The column holding the measured quantity; the others are the conditions.
-        identifies: The design field(s) it fits.
-        description: What was measured, and how.
-    """
-
-    name: str
-    required: tuple[str, ...]
-    optional: tuple[str, ...]
-    measured: str
-    identifies: str
-    description: str
-
-
-BENCH_TESTS = {
-    t.name: t
-    for t in (
-        BenchTest(
-            "actuator_force",
-            ("voltage_v", "displacement_m", "force_n"),
-            (),
-            "force_n",
-            "actuator.electrode_width_m",
-            "I-DEA (membrane on the bare frame, no links): force_n (N, > 0) read by a load cell holding "
-            "the shuttle at displacement_m (m) from rest, Sector II at voltage_v (V), membrane relaxed "
-            "(Fig. 6c)",
-        ),
-        BenchTest(
-            "actuator_stroke",
-            ("voltage_v", "displacement_m"),
-            (),
-            "displacement_m",
-            "membrane.shear_modulus_a_pa",
-            "I-DEA: shuttle travel displacement_m (m, > 0) after a step of voltage_v (V) on Sector II, "
-            "held until the shuttle stops (Fig. 6a)",
-        ),
-        BenchTest(
-            "pad_force",
-            ("voltage_v", "force_n", "substrate"),
-            (),
-            "force_n",
-            "pads.ea_force_at_reference_n, substrates.<substrate>_friction_coefficient",
-            "EA-pad pressed by its own weight on substrate: largest tangential force force_n (N, > 0) "
-            "at voltage_v (V) (Fig. 8)",
-        ),
-        BenchTest(
-            "bidea_stroke",
-            ("bias_m", "voltage_v", "displacement_m"),
-            (),
-            "displacement_m",
-            "mechanism.link_width_m",
-            "Bi-DEA with shuttle bias bias_m (m): travel displacement_m (m, > 0) after a step of "
-            "voltage_v (V) on Sector II from the bonded state (Fig. 6a)",
-        ),
-        BenchTest(
-            "mechanism_drag",
-            ("bias_m", "displacement_m", "force_n"),
-            ("voltage_v",),
-            "force_n",
-            "mechanism.link_width_m",
-            "bare mechanism of bias bias_m (m), no membrane, 0 V: force_n (N, either sign) resisting "
-            "a drag to displacement_m (m) from the as-cut state a1 toward a5 (Fig. 4b)",
-        ),
-    )
-}
-"""Every bench test, in the order :func:`calibrate` fits them."""
-
-
-def _cell_number(column: str, value) -> float:
-    try:
-        return require_finite(column, value)
-    except ValueError:
-        raise ValueError(f"column {column}: {value!r} is not a finite number (SI units: m, V, N)") from None
-
-
-@dataclass(frozen=True)
-class BenchRow:
-    """One bench measurement (SI units); ``None`` where the test does not use a column.
-
-    Attributes:
-        test: One of :data:`BENCH_TESTS`.
-        bias_m: Shuttle bias h (m), Bi-DEA and mechanism tests.
-        voltage_v: Voltage (V), >= 0.
-        displacement_m: Shuttle displacement (m): the measured stroke, or where it was held.
-        force_n: Force (N): the measured one.
-        substrate: Pad substrate (``pad_force`` only), one of :data:`SUBSTRATE_NAMES`.
-        source: Where the row comes from (a paper datum, a file's row); shown in the report.
-
-    Raises:
-        ValueError: One line, ``column <name>: <value> ...``, naming the column, its value and
-            what the test allows.
-    """
-
-    test: str
-    bias_m: float | None = None
-    voltage_v: float | None = None
-    displacement_m: float | None = None
-    force_n: float | None = None
-    substrate: str | None = None
-    source: str = ""
-
-    def __post_init__(self):
-        spec = BENCH_TESTS.get(self.test) if isinstance(self.test, str) else None
-        if spec is None:
-            shown = "empty" if self.test in (None, "") else repr(self.test)
-            raise ValueError(f"column test: {shown} is not a bench test; allowed: {list(BENCH_TESTS)}")
-        for column in BENCH_COLUMNS[1:]:
-            value = getattr(self, column)
-            if value is None:
-                if column in spec.required:
-                    raise ValueError(
-                        f"column {column}: empty; test {self.test} requires {', '.join(spec.required)}"
-                    )
-                continue
-            if column not in spec.required + spec.optional:
-                raise ValueError(
-                    f"column {column}: {value!r} is given but test {self.test} does not use it; "
-                    f"leave it empty (it uses {', '.join(spec.required + spec.optional)})"
-                )
-            if column in _NUMERIC:
-                object.__setattr__(self, column, _cell_number(column, value))
-        self._check_values()
-
-    def _check_values(self):
-        if self.voltage_v is not None and self.voltage_v < 0.0:
-            raise ValueError(f"column voltage_v: {self.voltage_v!r} is negative; allowed: >= 0 V")
-        if self.test == "mechanism_drag" and self.voltage_v not in (None, 0.0):
-            raise ValueError(
-                f"column voltage_v: {self.voltage_v!r}; mechanism_drag is the bare mechanism at 0 V: "
-                "leave it empty or 0"
-            )
-        if self.bias_m is not None and self.bias_m <= 0.0:
-            raise ValueError(f"column bias_m: {self.bias_m!r} must be > 0 m")
-        if self.test in ("actuator_stroke", "bidea_stroke") and self.displacement_m <= 0.0:
-            raise ValueError(f"column displacement_m: {self.displacement_m!r} must be > 0 m (a stroke)")
-        if self.test in ("actuator_force", "pad_force") and self.force_n <= 0.0:
-            raise ValueError(f"column force_n: {self.force_n!r} must be > 0 N (fitted by relative residuals)")
-        if self.substrate is not None and self.substrate not in SUBSTRATE_NAMES:
-            raise ValueError(
-                f"column substrate: {self.substrate!r} is unknown; allowed: {list(SUBSTRATE_NAMES)}"
-            )
-
-    @property
-    def measured(self) -> float:
-        """The measured value (its test's ``measured`` column)."""
-        return getattr(self, BENCH_TESTS[self.test].measured)
-
-
-def read_bench_csv(path) -> tuple[BenchRow, ...]:
-    """Read a bench table: header :data:`BENCH_COLUMNS` (any order), one measurement a row,
-    empty cells where the row's test does not use the column (:data:`BENCH_TESTS` lists which
-    it requires); blank lines are skipped.
-
-    Raises:
-        ValueError: One line naming the file, the row (and its line) and the column, e.g.
-            ``--bench 'b.csv' row 2 (line 3), column voltage_v: -4000.0 is negative; allowed:
-            >= 0 V``; or the file, if it is missing, empty, or its header lacks a column.
-    """
-    path = Path(path)
-    shown = f"--bench {str(path)!r}"
-    header_text = ",".join(BENCH_COLUMNS)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark is no column
-    except FileNotFoundError:
-        raise ValueError(f"{shown} does not exist") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{shown} cannot be read as a text file: {error}") from None
-    if not text.strip():
-        raise ValueError(f"{shown} is empty; its first line must be the header {header_text}")
-    reader = csv.reader(io.StringIO(text))
-    header = [cell.strip() for cell in next(reader)]
-    for column in header:
-        if column not in BENCH_COLUMNS:
-            raise ValueError(
-                f"{shown} line 1 (header), column {column!r}: unknown; the header is {header_text}"
-            )
-        if header.count(column) > 1:
-            raise ValueError(f"{shown} line 1 (header), column {column}: appears twice")
-    for column in BENCH_COLUMNS:
-        if column not in header:
-            raise ValueError(
-                f"{shown} line 1 (header), column {column}: missing; the header is {header_text}"
-            )
-    rows = []
-    for cells in reader:
-        if not any(cell.strip() for cell in cells):
-            continue
-        where = f"{shown} row {len(rows) + 1} (line {reader.line_num})"
-        if len(cells) != len(header):
-            raise ValueError(f"{where}: {len(cells)} cells; the header has {len(header)}")
-        values = {column: (cell.strip() or None) for column, cell in zip(header, cells, strict=True)}
-        try:
-            for column in _NUMERIC:
-                if values[column] is not None:
-                    values[column] = _parse_number(column, values[column])
-            rows.append(BenchRow(**values, source=f"{path.name} row {len(rows) + 1}"))
-        except ValueError as error:
-            raise ValueError(f"{where}, {error}") from None
-    if not rows:
-        raise ValueError(f"{shown} has a header but no rows")
-    return tuple(rows)
-
-
-def _parse_number(column: str, text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"column {column}: {text!r} is not a number (SI units: m, V, N)") from None
-    if not math.isfinite(value):
-        raise ValueError(f"column {column}: {text!r} is not a finite number")
-    return value
-
-
-def format_bench_csv(rows: Iterable[BenchRow]) -> str:
-    """``rows`` as a bench CSV (the format :func:`read_bench_csv` reads; floats by ``repr``)."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(BENCH_COLUMNS)
-    for row in rows:
-        writer.writerow(
-            ["" if (v := getattr(row, c)) is None else repr(v) if c in _NUMERIC else v for c in BENCH_COLUMNS]
-        )
-    return out.getvalue()
-
-
-PAPER_BENCH = (
-    BenchRow(
-        "actuator_force",
-        voltage_v=CALIBRATION_VOLTAGE_V,
-        displacement_m=0.0,
-        force_n=DATA["idea_max_force_4kv"].value,
-        source=DATA["idea_max_force_4kv"].source + "; taken at u = 0, where the I-DEA's force is largest",
-    ),
-    BenchRow(
-        "actuator_stroke",
-        voltage_v=CALIBRATION_VOLTAGE_V,
-        displacement_m=DATA["idea_stroke_4kv"].value,
-        source=DATA["idea_stroke_4kv"].source,
-    ),
-    BenchRow(
-        "pad_force",
-        voltage_v=PAD_VOLTAGE_V,
-        force_n=DATA["ea_force_acrylic_2.5kv"].value,
-        substrate="acrylic",
-        source=DATA["ea_force_acrylic_2.5kv"].source,
-    ),
-    BenchRow(
-        "pad_force",
-        voltage_v=PAD_VOLTAGE_V,
-        force_n=DATA["ea_force_paper_2.5kv"].value,
-        substrate="paper",
-        source=DATA["ea_force_paper_2.5kv"].source,
-    ),
-    BenchRow(
-        "bidea_stroke",
-        bias_m=CALIBRATION_BIAS_M,
-        voltage_v=CALIBRATION_VOLTAGE_V,
-        displacement_m=DATA["bidea_stroke_4kv_h4"].value,
-        source=DATA["bidea_stroke_4kv_h4"].source,
-    ),
-)
-"""The paper's five calibration data as bench rows, in the order of
-:data:`~bistable_robot.paper.CALIBRATION_KEYS`."""
 
 # --- the models each test is compared with -------------------------------------------------------
 
@@ -430,14 +157,19 @@ def _model_value(design: RobotDesign, row: BenchRow) -> float:
 # --- the fits ------------------------------------------------------------------------------------
 
 
+def _linear_fit(coefficients: np.ndarray, measured: np.ndarray, offset: np.ndarray) -> float:
+    """``x`` minimising ``sum(((offset + x coefficients) / measured - 1)**2)``."""
+    (x,), *_ = np.linalg.lstsq((coefficients / measured)[:, None], 1.0 - offset / measured, rcond=None)
+    return float(x)
+
+
 def fit_electrode_width(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
     """Effective electrode width (m) that gives the I-DEA blocked force datum at 4 kV.
 
     The blocked force is proportional to the width, so one evaluation scales it exactly.
     """
-    target = DATA["idea_max_force_4kv"].value
-    per_width = dea.output_force(0.0, CALIBRATION_VOLTAGE_V, material=material, geometry=geometry)
-    return geometry.electrode_width_m * target / float(per_width)
+    design = RobotDesign(membrane=material, actuator=geometry)
+    return _fit_electrode_width(design, PAPER_BENCH[:1])
 
 
 def _fit_electrode_width(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
@@ -453,14 +185,12 @@ def _fit_electrode_width(design: RobotDesign, rows: Sequence[BenchRow]) -> float
         )
     if len(rows) == 1:
         return width * rows[0].force_n / float(model[0])
-    measured = np.array([r.force_n for r in rows])
-    (scale,), *_ = np.linalg.lstsq((model / measured)[:, None], np.ones(len(rows)), rcond=None)
-    return width * float(scale)
+    return width * _linear_fit(model, np.array([r.force_n for r in rows]), np.zeros(len(rows)))
 
 
 def _modulus_root(design: RobotDesign, row: BenchRow) -> float:
     def miss(mu_a: float) -> float:
-        trial = dataclasses.replace(design, membrane=replace(design.membrane, shear_modulus_a_pa=mu_a))
+        trial = design.replace({"membrane.shear_modulus_a_pa": mu_a})
         try:
             return _idea_stroke(trial, row.voltage_v) - row.displacement_m
         except NoEquilibriumError:
@@ -493,9 +223,7 @@ def _fit_modulus(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     travel = design.actuator.sector_length_i_m
 
     def residuals(x):
-        trial = dataclasses.replace(
-            design, membrane=replace(design.membrane, shear_modulus_a_pa=math.exp(x[0]))
-        )
+        trial = design.replace({"membrane.shear_modulus_a_pa": math.exp(x[0])})
         model = np.array([_model_value(trial, r) for r in rows])
         return np.where(np.isnan(model), travel, model) / measured - 1.0
 
@@ -512,12 +240,6 @@ def fit_pad(pad_params: pad.PadParams | None = None) -> tuple[float, float]:
     design = RobotDesign(pads=pad_params or pad.PadParams())
     changes, _ = _fit_pads(design, PAPER_BENCH[2:4], PRIOR_FRICTION)
     return changes["pads.ea_force_at_reference_n"], changes["substrates.paper_friction_coefficient"]
-
-
-def _linear_fit(coefficients: np.ndarray, measured: np.ndarray, offset: np.ndarray) -> float:
-    """``x`` minimising ``sum(((offset + x coefficients) / measured - 1)**2)``."""
-    (x,), *_ = np.linalg.lstsq((coefficients / measured)[:, None], 1.0 - offset / measured, rcond=None)
-    return float(x)
 
 
 def _fit_pads(
@@ -600,7 +322,8 @@ def fit_link_width(actuator: BiDEA) -> float:
     The stroke jumps where the links become too stiff for the membrane to snap them; the
     root is searched on the snapping side, found by scanning :data:`LINK_WIDTH_SCAN_M`.
     """
-    return _link_width_root(actuator, CALIBRATION_VOLTAGE_V, DATA["bidea_stroke_4kv_h4"].value)
+    row = PAPER_BENCH[4]
+    return _link_width_root(actuator, row.voltage_v, row.displacement_m)
 
 
 def _fit_width_to_strokes(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
@@ -791,7 +514,9 @@ def calibrate(
 
     Args:
         design: The base design (priors: ``RobotDesign()``).
-        data: Bench rows (:class:`BenchRow`, :func:`read_bench_csv`, :data:`PAPER_BENCH`).
+        data: Bench rows (:mod:`bistable_robot.bench`: a :class:`~bistable_robot.bench.BenchRow`
+            each, e.g. from :func:`~bistable_robot.bench.read_bench_csv`, or
+            :data:`~bistable_robot.bench.PAPER_BENCH`).
         prior_friction: Substrates whose friction coefficient keeps the base value; their
             ``pad_force`` rows fit the EA force (see the module docstring for every rule).
 

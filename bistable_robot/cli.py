@@ -486,7 +486,8 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
 
 def _cmd_calibrate(args) -> int:
     from bistable_robot.atomic import atomic_write, check_writable
-    from bistable_robot.calibration import calibrate, read_bench_csv
+    from bistable_robot.bench import read_bench_csv
+    from bistable_robot.calibration import calibrate
     from bistable_robot.design import RobotDesign, load_design
 
     check_writable(args.output, "-o")

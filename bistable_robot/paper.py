@@ -4,8 +4,8 @@ Each number names the figure or section it comes from (FIELD_NOTES section 1). T
 here:
 
 * the five **calibration data** (:data:`CALIBRATION_KEYS`): a parameter is fitted to each of
-  them (:mod:`bistable_robot.calibration` builds its ``DATA`` and ``PAPER_BENCH`` from them),
-  so the model meeting them is no evidence;
+  them (:mod:`bistable_robot.calibration` builds its ``DATA`` from them,
+  :mod:`bistable_robot.bench` its ``PAPER_BENCH``), so the model meeting them is no evidence;
 * the **predictions** the validation table compares against (:mod:`bistable_robot.validation`),
   and the test conditions the data were measured at (4 kV, 2.5 kV, the 3.5 kV crossover).
 

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bistable_robot import benches, pad
-from bistable_robot.calibration import DATA, PAD_VOLTAGE_V
+from bistable_robot.bench import PAD_VOLTAGE_V
+from bistable_robot.calibration import DATA
 from bistable_robot.design import calibrated_design
 from bistable_robot.paper import number
 

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import bistable_robot
 from bistable_robot.atomic import atomic_write
-from bistable_robot.calibration import CALIBRATION_FILE, PAPER_BENCH, calibrate, paper_record
+from bistable_robot.bench import PAPER_BENCH
+from bistable_robot.calibration import CALIBRATION_FILE, calibrate, paper_record
 from bistable_robot.design import RobotDesign
 
 DEFAULT = Path(bistable_robot.__file__).parent / "data" / CALIBRATION_FILE

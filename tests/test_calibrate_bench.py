@@ -11,7 +11,8 @@ import pytest
 from elastica_reference import follow, two_inflection_guess
 
 from bistable_robot import calibration, cli, dea, mechanism
-from bistable_robot.calibration import PAPER_BENCH, BenchRow, calibrate, format_bench_csv, read_bench_csv
+from bistable_robot.bench import PAPER_BENCH, BenchRow, format_bench_csv, read_bench_csv
+from bistable_robot.calibration import calibrate
 from bistable_robot.design import RobotDesign, load_design
 
 HEADER = "test,bias_m,voltage_v,displacement_m,force_n,substrate"

@@ -5,9 +5,8 @@ import math
 import pytest
 from scipy.constants import epsilon_0
 
-from bistable_robot import calibration, pad
-from bistable_robot.design import calibrated_design
-from bistable_robot.design import RobotDesign
+from bistable_robot import bench, calibration, pad
+from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.elastomer import Elastomer
 
 
@@ -58,7 +57,7 @@ def test_calibrated_parameters_are_physical(record):
 @pytest.mark.slow
 def test_stored_calibration_is_what_the_code_fits_now(record):
     """Guards the stored file against code changes that would move the fit (rerun the script)."""
-    fresh = calibration.paper_record(*calibration.calibrate(RobotDesign(), calibration.PAPER_BENCH))
+    fresh = calibration.paper_record(*calibration.calibrate(RobotDesign(), bench.PAPER_BENCH))
     for key, value in record["fitted"].items():
         assert fresh["fitted"][key] == pytest.approx(value, rel=1e-6), key
     assert fresh["data"] == record["data"] and fresh["assumptions"] == record["assumptions"]
