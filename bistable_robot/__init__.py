@@ -3,8 +3,9 @@
 Physics modules (pure numpy/scipy, SI units): :mod:`~bistable_robot.beam`,
 :mod:`~bistable_robot.mechanism`, :mod:`~bistable_robot.elastomer`, :mod:`~bistable_robot.dea`,
 :mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; the robot as data in
-:mod:`~bistable_robot.design` (:func:`calibrated_design` is the package's robot); fitting it to
-bench data in :mod:`~bistable_robot.calibration`.
+:mod:`~bistable_robot.design` (:func:`calibrated_design` is the package's robot); bench
+measurements in :mod:`~bistable_robot.bench`, the fits to them and the fitted parameters in
+:mod:`~bistable_robot.calibration`.
 """
 
 from importlib.metadata import version as _version
