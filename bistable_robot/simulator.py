@@ -642,12 +642,7 @@ def simulate(
         )
     simulator = Simulator(scenario, design=inputs.design, settings=inputs.settings)
     with simulator as sim, _progress_bar(progress, cycles * gait.period_s) as bar:
-        dt = sim.model.opt.timestep
-        if gait.period_s < 100 * dt:
-            raise ValueError(
-                f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
-                f"least 100 steps, so frequency <= {0.01 / dt:g} Hz"
-            )
+        dt = sim.model.opt.timestep  # run_inputs checked that a cycle spans enough of them
         # Cycle c ends at the step nearest to (c + 1) T: within dt / 2 of the true boundary.
         cycle_ends = [round((c + 1) * gait.period_s / dt) for c in range(int(cycles))]
         gap = _Gap.of(sim) if scenario == "gap-acrylic" else None

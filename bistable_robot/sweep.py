@@ -53,8 +53,6 @@ LOW_FREQUENCY_HZ = 0.5
 """Below this frequency (Hz) a point runs 3 cycles by default, else 4 (the first is dropped by
 simulate): a 0.1 Hz cycle is 10 s simulated, about 4 s of wall time."""
 
-MIN_STEPS_PER_CYCLE = 100
-"""simulate() refuses a cycle shorter than this many timesteps; checked here up front."""
 
 
 def default_cycles(frequency_hz: float) -> int:
