@@ -117,3 +117,16 @@ def test_the_gaits_default_delay_is_the_designs_pad_engage_time():
     assert run_inputs("horizontal-paper", frequency=1.0, design=slow).gait.actuator_delay_s == 0.1
     given = run_inputs("horizontal-paper", frequency=1.0, design=slow, overrides={"actuator_delay_s": 0.0})
     assert given.gait.actuator_delay_s == 0.0
+
+
+def test_the_env_runs_the_design_it_is_given():
+    import gymnasium as gym
+
+    import bistable_robot  # noqa: F401  (registers the ids)
+
+    design = calibrated_design().replace({"pads.release_time_s": 0.1, "bias_m": 4.5e-3})
+    with gym.make("BistableRobot/HorizontalPaper-v0", design=design) as env:
+        assert env.unwrapped.sim.design == design
+    with gym.make("BistableRobot/HorizontalPaper-v0", release_time_s=0.1, timestep=2e-4) as env:
+        sim = env.unwrapped.sim
+        assert sim.design.pads.release_time_s == 0.1 and sim.model.opt.timestep == 2e-4
