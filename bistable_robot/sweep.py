@@ -54,7 +54,6 @@ LOW_FREQUENCY_HZ = 0.5
 simulate): a 0.1 Hz cycle is 10 s simulated, about 4 s of wall time."""
 
 
-
 def default_cycles(frequency_hz: float) -> int:
     """Cycles a point runs when ``cycles`` is not given: 3 below :data:`LOW_FREQUENCY_HZ`, else 4."""
     return 3 if frequency_hz < LOW_FREQUENCY_HZ else 4
