@@ -109,16 +109,12 @@ def _cmd_bidea(args) -> int:
 
 
 def _override(text: str) -> tuple[str, object]:
-    """argparse type: ``key=value`` for one simulate() override; the value as float or bool."""
+    """argparse type: ``key=value`` for one override; the value read as ``--param``'s are
+    (:func:`~bistable_robot.sweep_store.parse_value`: bool, float or a name, checked by the run)."""
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=value")
-    if value.lower() in ("true", "false"):
-        return key, value.lower() == "true"
-    try:
-        return key, float(value)
-    except ValueError:
-        return key, value  # a name, such as an integrator; simulate() checks it
+    return key, parse_value(value)
 
 
 OVERRIDE_HELP = (

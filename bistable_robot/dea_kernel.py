@@ -36,9 +36,10 @@ class ScalarDEA:
         self._mu_b, self._j_b = material.shear_modulus_b_pa, material.locking_b
         self._rate_scale = material.shear_modulus_b_pa / (6.0 * material.viscosity_pa_s)
         self._breakdown = material.breakdown_field_v_per_m
-        # The per-step constants in one tuple: one attribute read instead of eight per sector.
+        # The per-step constants in one tuple: one attribute read instead of nine per sector.
         self._constants = (
-            self._lp, self._j_a, self._j_b, self._mu_a, self._mu_b, self._lz, self._eps, self._rate_scale
+            self._lp, self._j_a, self._j_b, self._mu_a, self._mu_b, self._lz, self._eps, self._rate_scale,
+            self._breakdown,
         )  # fmt: skip
 
     def _network_b(self, lam_y: float, xi_x: float, xi_y: float):
@@ -59,7 +60,7 @@ class ScalarDEA:
         """Tension per width (N/m, zero when wrinkled) and ``(dxi_x, dxi_y)`` (1/s) of one
         sector, network B evaluated once for both (inlined: this runs twice per physics step).
         The dashpot follows the nominal stretches whether or not the sector is wrinkled."""
-        lp, j_a, j_b, mu_a, mu_b, lz, eps, rate_scale = self._constants
+        lp, j_a, j_b, mu_a, mu_b, lz, eps, rate_scale, breakdown = self._constants
         lam_ex, lam_ey = lp / xi_x, lam_y / xi_y
         lam_ez = 1.0 / (lam_ex * lam_ey)
         ex2, ey2, ez2 = lam_ex * lam_ex, lam_ey * lam_ey, lam_ez * lam_ez
@@ -73,10 +74,10 @@ class ScalarDEA:
         lam_z = 1.0 / (lp * lam_y)
         thickness = lz * lam_z  # L_z / (lam_x lam_y)
         field = voltage / thickness
-        if field >= self._breakdown:
+        if field >= breakdown:
             raise ValueError(
                 f"the true field {field:.4g} V/m of a sector reached the membrane's breakdown field "
-                f"{self._breakdown:.4g} V/m (at {voltage:g} V on {thickness:.4g} m): the membrane "
+                f"{breakdown:.4g} V/m (at {voltage:g} V on {thickness:.4g} m): the membrane "
                 "breaks down"
             )
         lam_y2, lam_z2 = lam_y * lam_y, lam_z * lam_z

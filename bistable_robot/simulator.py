@@ -170,7 +170,6 @@ class Simulator:
             lookup_points=self.settings.lookup_points, lookup_interpolation=self.settings.lookup_interpolation
         )
         self.pad = self.design.pads
-        self.fidelity = self.settings.fidelity
         # The I-DEA (no links) is the same membrane with the shuttle where the design puts it.
         membrane_geometry = self.actuator.membrane_geometry if links else self.design.actuator
         self._kernel = ScalarDEA(self.actuator.material, membrane_geometry)
@@ -196,9 +195,9 @@ class Simulator:
         self._frame_vx = int(self.model.jnt_dofadr[self.model.joint("frame_free").id])
         self._dq = int(self.model.jnt_dofadr[self.model.joint("shuttle_slide").id])
         self._pad_ids = tuple(self.model.actuator(f"pad_{name}_adhesion").id for name in PADS)
-        self._pad_act = {i: int(self.model.actuator_actadr[i]) for i in self._pad_ids}
         self._pad_ctrl_slice = _contiguous("pad actuator ids", self._pad_ids)
-        self._pad_act_slice = _contiguous("pad activation addresses", tuple(self._pad_act.values()))
+        pad_act = tuple(int(self.model.actuator_actadr[i]) for i in self._pad_ids)
+        self._pad_act_slice = _contiguous("pad activation addresses", pad_act)
         self._opt = self.model.opt  # a view of the model's options, made once
         self._voltages = None
         self._pad_time_constants_s = (self.pad.engage_time_s, self.pad.release_time_s)
@@ -238,7 +237,7 @@ class Simulator:
         # replacing the integrator's act_dot (= ctrl) that MuJoCo wrote before this call; as
         # whole slices (the pads' controls and activations are contiguous), a third of the
         # cost of element-wise access.
-        dt = (self._opt if m is self.model else m.opt).timestep
+        dt = self._opt.timestep  # m is self.model: the callback is registered for it alone
         engage, release = self._pad_rate_factors(dt)
         act_dot[self._pad_act_slice] = [
             (target - level) * (engage if target > level else release) / dt
@@ -398,7 +397,7 @@ class Simulator:
     @property
     def pad_levels(self) -> tuple[float, float, float]:
         """Adhesion levels ``F_EA / F_EA(2.5 kV)`` of the front, middle and rear pads (-)."""
-        return tuple(float(self.data.act[self._pad_act[i]]) for i in self._pad_ids)
+        return tuple(self.data.act[self._pad_act_slice].tolist())
 
     def apply(self, voltages: Voltages) -> None:
         """Set the controls from the four voltages (V): nothing but ``data.ctrl``.

@@ -250,8 +250,6 @@ def sweep(
             raise ValueError("workers applies to the default executor only; size your executor instead")
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers={workers!r} must be an integer >= 1")
-    if design is not None and not isinstance(design, RobotDesign):
-        raise ValueError(f"design={design!r} must be a RobotDesign (bistable_robot.design)")
     names, points = _grid(scenario, frequencies, params, cycles, design)
     keys = [run_key(scenario, freq, point, n, design) for freq, point, n in points]
     store = SweepStore(output, names)
