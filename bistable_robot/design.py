@@ -196,7 +196,7 @@ class RobotDesign:
     @classmethod
     def paths(cls) -> tuple[str, ...]:
         """Every leaf's dotted path, in the tree's order (``"mechanism.bias_m"``, ...)."""
-        return tuple(path for path, _ in _leaves(cls()))
+        return tuple(_leaf_fields())
 
     @classmethod
     def resolve(cls, name: str) -> str:
@@ -295,13 +295,20 @@ def _leaves(design: RobotDesign) -> Iterator[tuple[str, object]]:
             yield f"{group.name}.{leaf.name}", getattr(value, leaf.name)
 
 
+@functools.cache
+def _leaf_fields() -> dict[str, dataclasses.Field]:
+    """``{path: its dataclass field}`` of every leaf, in the tree's order, from the classes alone
+    (made once: names are resolved on every override)."""
+    return {
+        f"{group.name}.{leaf.name}": leaf
+        for group in dataclasses.fields(RobotDesign)
+        for leaf in dataclasses.fields(_group_types()[group.name])
+    }
+
+
 def field_sources() -> dict[str, str]:
     """``{path: source}`` of every leaf, from the fields' ``source`` metadata ("" if none)."""
-    out = {}
-    for group in dataclasses.fields(RobotDesign):
-        for leaf in dataclasses.fields(_group_types()[group.name]):
-            out[f"{group.name}.{leaf.name}"] = leaf.metadata.get("source", "")
-    return out
+    return {path: leaf.metadata.get("source", "") for path, leaf in _leaf_fields().items()}
 
 
 def _same(a, b) -> bool:
