@@ -587,6 +587,14 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
         for i in range(len(d) - 1)
         if f[i] * f[i + 1] < 0.0 and not (d[i] < 0.0 < d[i + 1])
     ]
+    # A sample can sit exactly on a zero: F(h) is 0.0 by the link's point symmetry, and the
+    # grid hits d = h for some biases (h = 4.4 mm), where no product above is negative.
+    crossings += [
+        (float(d[i]), f[i + 1] > f[i - 1])
+        for i in range(1, len(d) - 1)
+        if f[i] == 0.0 and f[i - 1] * f[i + 1] < 0.0 and not (d[i - 1] < 0.0 < d[i + 1])
+    ]
+    crossings.sort()
     unstable = next((c for c, rising in crossings if not rising and c > 0.0), None)
     a5 = next((c for c, rising in crossings if rising and c > unstable), None) if unstable else None
     if a5 is None:

@@ -177,6 +177,15 @@ def test_equilibria(bias, axial_stretch):
     assert eq["negative_peak_displacement_m"] == pytest.approx(eq["branch_changes"][-1][0], abs=1e-9 * h)
 
 
+def test_equilibria_with_a_sample_exactly_on_the_centre():
+    """At h = 4.4 mm (w = 0.264 mm) a path sample sits exactly on d = h, where F_M is 0.0: the
+    unstable state is that sample, not "not bi-stable" (found by the frame-compliance study)."""
+    params = mech.MechanismParams(bias_m=4.4e-3, link_width_m=2.6414050679545554e-4)
+    eq = mech.equilibria(params, axial_stretch=True)
+    assert eq["unstable_m"] == pytest.approx(4.4e-3, abs=1e-12)
+    assert 1.5 * 4.4e-3 < eq["a5_m"] < 1.6 * 4.4e-3
+
+
 def test_axial_stretch_lowers_the_peaks_as_field_notes_say():
     stiff, soft = mech.equilibria(NOMINAL), mech.equilibria(NOMINAL, axial_stretch=True)
     assert 0.92 < soft["peak_force_n"] / stiff["peak_force_n"] < 0.95  # 7.4 % lower
