@@ -17,6 +17,18 @@ and the links resist ``+u`` with ``s F_M(d)``, ``s = -1`` bonded at a5 and ``+1`
 (``F_M`` resists motion toward a5). The shuttle centre sits at ``p(d) = d - h`` from the frame
 centre along the ``d`` axis (it is cut ``h`` off centre), which sets the sector lengths.
 
+The membrane on the links. The membrane is bonded along the four links as well as to the
+shuttle: the shuttle and the links divide the electrode into the two sectors (paper
+Sec. II-A). Where the sectors' tensions differ, by ``Delta = N_I - N_II`` (N/m, the same
+difference that pulls on the shuttle, ``F_D = w Delta``), each link carries a follower line
+load normal to itself. Each side of the shuttle has two links with a strip of membrane
+between them, one bordering each sector; each link is given the mean of the pair,
+``Delta / 2`` (:data:`LINK_LOAD_SHARE`): exact for the total passed to the shuttle while the
+links respond linearly, and it keeps the four links identical (one table). The links' force
+is then ``F_M(d, q)`` of :class:`~bistable_robot.loaded_lookup.LoadedMechanismLookup`, which
+includes the share of the load the links pass to the shuttle. ``membrane_on_links=False``
+(the default for now) is the paper's model, the membrane on the shuttle alone (``F_D - F_M(d)``).
+
 Where the links leave the lookup's range (an inextensible link cannot lengthen its chord
 past the as-cut length; with axial stretch the table ends at ``-h/2`` and ``5h/2``) the
 mechanism acts as a rigid stop: the resisting force is :data:`STOP_FORCE_N`.
@@ -35,7 +47,15 @@ from bistable_robot import dea
 from bistable_robot._checks import require_positive
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
+from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V
+from bistable_robot.loaded_lookup import DirectLoadedLinks, LoadedMechanismLookup
 from bistable_robot.mechanism import MechanismLookup, MechanismParams, bias_too_small_message, equilibria
+
+#: Each link's share of the sector tension difference (the mean of a link pair, see above).
+LINK_LOAD_SHARE = 0.5
+#: The links' load table spans this factor times the largest load the membrane can put on a
+#: link (any sector at 0 or the top actuator voltage, membrane relaxed or frozen at bonding).
+LOAD_RANGE_MARGIN = 1.25
 
 STOP_FORCE_N = 1e3
 """Force (N) the mechanism resists with where its links run out of travel: a rigid stop."""
@@ -55,6 +75,9 @@ class BiDEA:
         bonded_state: ``"a5"`` (the paper's fabrication) or ``"a1"``.
         axial_stretch: Links with axial stiffness (continuous force at a1; default) or
             inextensible.
+        membrane_on_links: The sectors' tension difference loads the links too (needs
+            ``axial_stretch``), or the membrane acts on the shuttle alone (the paper's
+            ``F_D - F_M``; the default, see :class:`bistable_robot.design.Assembly`).
         lookup_points: Nodes of the links' force table (:class:`MechanismLookup`).
         lookup_interpolation: How the table joins its nodes, ``"cubic"`` or ``"linear"``.
     """
@@ -64,6 +87,7 @@ class BiDEA:
     geometry: DEAGeometry = field(default_factory=DEAGeometry)
     bonded_state: str = "a5"
     axial_stretch: bool = True
+    membrane_on_links: bool = False
     lookup_points: int = 100
     lookup_interpolation: str = "cubic"
 
@@ -74,6 +98,11 @@ class BiDEA:
             raise ValueError(f"lookup_points={self.lookup_points!r} must be an integer >= 10")
         if self.bonded_state not in BONDED_STATES:
             raise ValueError(f"bonded_state={self.bonded_state!r} is unknown; allowed: {list(BONDED_STATES)}")
+        if self.membrane_on_links and not self.axial_stretch:
+            raise ValueError(
+                "membrane_on_links=True needs axial_stretch=True: the loaded links are solved with "
+                "their axial stiffness; set membrane_on_links=False for the paper's inextensible model"
+            )
 
     # Cached on the instance: the quasi-static solvers ask for these at every grid point.
     @functools.cached_property
@@ -85,6 +114,29 @@ class BiDEA:
             axial_stretch=self.axial_stretch,
             interpolation=self.lookup_interpolation,
         )
+
+    @functools.cached_property
+    def load_range_n_per_m(self) -> tuple[float, float]:
+        """``(low, high)`` line load (N/m) on each link that the loaded table covers."""
+        return _load_range(self.mechanism, self.material, self.membrane_geometry, self.travel_m)
+
+    @functools.cached_property
+    def loaded_lookup(self) -> LoadedMechanismLookup:
+        """The loaded links' force table ``F_M(d, q)`` (built once per parameter set)."""
+        return LoadedMechanismLookup.build(self.mechanism, self.load_range_n_per_m, points=self.lookup_points)
+
+    @functools.cached_property
+    def direct_links(self) -> DirectLoadedLinks:
+        """The loaded links solved point by point (the quasi-static solvers' ``F_M(d, q)``)."""
+        return DirectLoadedLinks(self.mechanism)
+
+    @property
+    def load_per_membrane_force(self) -> float:
+        """Line load on each link (N/m, toward +d) per newton of membrane force on the shuttle
+        (along +u): ``direction * LINK_LOAD_SHARE / w``; 0 with the membrane on the shuttle alone."""
+        if not self.membrane_on_links:
+            return 0.0
+        return self.direction * LINK_LOAD_SHARE / self.geometry.electrode_width_m
 
     @functools.cached_property
     def equilibria(self) -> dict:
@@ -115,13 +167,19 @@ class BiDEA:
         """Mechanism displacement ``d`` (m, from a1 toward a5) at actuator displacement ``u`` (m)."""
         return self.bonded_displacement_m + self.direction * np.asarray(u, dtype=float)
 
-    def resisting_force(self, u: float) -> float:
-        """Force (N) with which the links resist ``+u`` at actuator displacement ``u`` (m)."""
+    def resisting_force(self, u: float, membrane_force_n: float = 0.0) -> float:
+        """Force (N) with which the links resist ``+u`` at actuator displacement ``u`` (m),
+        the membrane pulling on the shuttle with ``membrane_force_n`` (N, along +u), which
+        sets the line load on the links (ignored with ``membrane_on_links=False``). Unloaded:
+        the links' table; loaded: solved directly (:class:`DirectLoadedLinks`)."""
         d = self.bonded_displacement_m + self.direction * u
         low, high = self.lookup.displacement_range
         if d < low or d > high:
             return STOP_FORCE_N if u > 0 else -STOP_FORCE_N
-        return self.direction * self.lookup.force(d)
+        load = self.load_per_membrane_force * membrane_force_n
+        if load == 0.0:
+            return self.direction * self.lookup.force(d)
+        return self.direction * self.direct_links.force(d, load)
 
     @property
     def travel_m(self) -> tuple[float, float]:
@@ -172,8 +230,35 @@ def _equilibria(mechanism: MechanismParams, axial_stretch: bool) -> dict:
     return equilibria(mechanism, axial_stretch=axial_stretch)
 
 
+@functools.lru_cache(maxsize=16)
+def _load_range(mechanism, material, geometry, travel) -> tuple[float, float]:
+    u = np.linspace(*travel, 401)
+    frozen = dea.bonded_state(material)
+    largest = 0.0
+    for voltages in ((0.0, 0.0), (MAX_ACTUATOR_VOLTAGE_V, 0.0), (0.0, MAX_ACTUATOR_VOLTAGE_V)):
+        relaxed = dea.dea_force_relaxed(u, *voltages, material=material, geometry=geometry)
+        held = [dea.dea_force(x, *voltages, frozen, material=material, geometry=geometry) for x in u[::8]]
+        largest = max(largest, float(np.max(np.abs(relaxed))), float(np.max(np.abs(held))))
+    bound = LOAD_RANGE_MARGIN * LINK_LOAD_SHARE * largest / geometry.electrode_width_m
+    return -bound, bound
+
+
 def _solver_kwargs(actuator: BiDEA) -> dict:
     return {"material": actuator.material, "geometry": actuator.membrane_geometry}
+
+
+def _resisting(actuator: BiDEA, voltage_i: float, voltage_ii: float):
+    """``F_res(u)`` (N) for the quasi-static solvers at these sector voltages (V): the links'
+    force under the load the relaxed membrane puts on them at ``u``."""
+    if not actuator.membrane_on_links:
+        return actuator.resisting_force
+    kwargs = _solver_kwargs(actuator)
+
+    def resist(u: float) -> float:
+        membrane = float(dea.dea_force_relaxed(u, voltage_i, voltage_ii, **kwargs))
+        return actuator.resisting_force(u, membrane)
+
+    return resist
 
 
 def step_stroke(actuator: BiDEA, voltage_v: float) -> float:
@@ -186,7 +271,7 @@ def step_stroke(actuator: BiDEA, voltage_v: float) -> float:
         NoEquilibriumError: pull-in or breakdown of the membrane before a stop.
     """
     return dea.step_displacement(
-        voltage_v, resisting_force=actuator.resisting_force, **_solver_kwargs(actuator)
+        voltage_v, resisting_force=_resisting(actuator, 0.0, voltage_v), **_solver_kwargs(actuator)
     )
 
 
@@ -196,7 +281,7 @@ def output_force(actuator: BiDEA, voltage_v: float, u):
     ``F_D(u) - F_res(u)`` with the membrane relaxed (Fig. 6c).
     """
     return dea.output_force(
-        u, voltage_v, resisting_force=actuator.resisting_force, **_solver_kwargs(actuator)
+        u, voltage_v, resisting_force=_resisting(actuator, 0.0, voltage_v), **_solver_kwargs(actuator)
     )
 
 
@@ -223,9 +308,10 @@ def settle(
     stop it. Used for the voltage-off state after a stroke.
     """
     kwargs = _solver_kwargs(actuator)
+    resist = _resisting(actuator, voltage_i, voltage_ii)
 
     def net(u):
-        return float(dea.dea_force_relaxed(u, voltage_i, voltage_ii, **kwargs)) - actuator.resisting_force(u)
+        return float(dea.dea_force_relaxed(u, voltage_i, voltage_ii, **kwargs)) - resist(u)
 
     start_force = net(u_start)
     if start_force == 0.0:

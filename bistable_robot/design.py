@@ -62,15 +62,37 @@ class Assembly:
             (the paper's build, Sec. II-B) or "a1".
         axial_stretch: Links with axial stiffness (the simulator's) or inextensible (the
             paper's model, Eqs. 3-8).
+        membrane_on_links: The membrane, bonded along the links, loads them with the sectors'
+            tension difference (needs axial_stretch), or acts on the shuttle alone (the
+            paper's F_D - F_M; the default): see :mod:`bistable_robot.bidea`. Off by default
+            for now: the loaded links snap the shuttle with about three times the energy,
+            and the nearly undamped shuttle then throws the crawling robot off the floor
+            within 0.1 s; it needs the membrane's loss of issue 13 first.
     """
 
     bonded_state: str = field(default="a5", metadata=source("paper, Sec. II-B"))
     axial_stretch: bool = field(default=True, metadata=source("modelling choice"))
+    membrane_on_links: bool = field(
+        default=False,
+        metadata=source(
+            "modelling choice: off until the membrane's loss lands (issue 13); the paper, Sec. II-A, "
+            "bonds the membrane to the links too"
+        ),
+    )
 
     def __post_init__(self):
         if self.bonded_state not in BONDED_STATES:
             raise ValueError(f"bonded_state={self.bonded_state!r} is unknown; allowed: {list(BONDED_STATES)}")
         object.__setattr__(self, "axial_stretch", require_bool("axial_stretch", self.axial_stretch))
+        object.__setattr__(
+            self, "membrane_on_links", require_bool("membrane_on_links", self.membrane_on_links)
+        )
+        if self.membrane_on_links and not self.axial_stretch:
+            raise ValueError(
+                "assembly.membrane_on_links=True needs assembly.axial_stretch=True (the loaded links "
+                "are solved with their axial stiffness); set membrane_on_links=False as well for the "
+                "paper's inextensible model"
+            )
 
 
 @dataclass(frozen=True)
@@ -187,6 +209,7 @@ class RobotDesign:
             self.actuator,
             bonded_state=self.assembly.bonded_state,
             axial_stretch=self.assembly.axial_stretch,
+            membrane_on_links=self.assembly.membrane_on_links,
             lookup_points=lookup_points,
             lookup_interpolation=lookup_interpolation,
         )

@@ -46,8 +46,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 from scipy.optimize import brentq, minimize_scalar
 
-from . import beam
-from ._checks import require_finite_array, require_in_range, require_positive
+from . import beam, loaded_link
+from ._checks import require_finite, require_finite_array, require_in_range, require_positive
 from .errors import NoSolutionError
 
 #: Inextensible lookup tables stop at this fraction of 2h: the force diverges at 2h.
@@ -355,6 +355,7 @@ def mechanism_force(
     youngs_modulus: float = 2.0e9,
     link_span: float = 21e-3,
     axial_stretch: bool = False,
+    line_load_n_per_m: float = 0.0,
 ):
     """Mechanism force ``F_M`` from the elliptic-integral solution (not the lookup).
 
@@ -366,6 +367,10 @@ def mechanism_force(
         youngs_modulus: Young's modulus, Pa.
         link_span: Link span across the motion axis, m.
         axial_stretch: Include the links' axial stiffness (default: inextensible links).
+        line_load_n_per_m: Uniform follower line load on each of the four links (N per metre
+            of link), normal to the link, positive pushing it toward +displacement (the
+            membrane's sector tension difference; see :func:`loaded_path`). At 0 (the
+            default) the elliptic solution alone, exactly as without the argument.
 
     Returns:
         ``F_M`` in N, positive while it resists motion toward a5; float for a scalar input,
@@ -378,8 +383,108 @@ def mechanism_force(
     """
     params = MechanismParams(bias, link_width, sheet_thickness, youngs_modulus, link_span)
     d = require_finite_array("displacement", displacement)
-    force = stable_path(d.ravel(), params, axial_stretch=axial_stretch).force_n.reshape(d.shape)
+    load = require_finite("line_load_n_per_m", line_load_n_per_m)
+    if load == 0.0:
+        path = stable_path(d.ravel(), params, axial_stretch=axial_stretch)
+    else:
+        path = loaded_path(d.ravel(), params, load, axial_stretch=axial_stretch)
+    force = path.force_n.reshape(d.shape)
     return float(force) if d.ndim == 0 else force
+
+
+@dataclass(frozen=True)
+class LoadedPath:
+    """The links under a uniform line load, continued from the unloaded followed path.
+
+    Attributes:
+        displacement_m: Displacements, m, shape (n,).
+        line_load_n_per_m: The load on each link, N/m.
+        force_n: ``F_M`` (the load's share passed to the shuttle included), N, shape (n,).
+        energy_j: Strain energy of the four links, J, shape (n,).
+        potential_j: Total potential, strain energy minus the load's work done since the
+            as-cut state, J, shape (n,): ``F_M = d potential / d displacement`` at fixed load.
+        stability_margin: Second-variation margin of each loaded shape (> 0 stable).
+        solutions: The loaded link solutions.
+    """
+
+    displacement_m: np.ndarray
+    line_load_n_per_m: float
+    force_n: np.ndarray
+    energy_j: np.ndarray
+    potential_j: np.ndarray
+    stability_margin: np.ndarray
+    solutions: tuple[loaded_link.LoadedLinkSolution, ...]
+
+
+def load_unit_n_per_m(params: MechanismParams) -> float:
+    """``EI/L**3``, N/m: the loaded-link module's unit of line load (``q_hat = q / this``)."""
+    return params.bending_stiffness_n_m2 / params.link_length_m**3
+
+
+def loaded_columns(d, params: MechanismParams, loads_n_per_m, *, axial_stretch: bool) -> list[list]:
+    """Loaded link solutions at each displacement ``d`` (m) for each load (N/m, one sign,
+    |q| rising), continued in load from the unloaded followed solution at that ``d``.
+
+    Returns:
+        ``[[solution per load] per displacement]``.
+
+    Raises:
+        NoSolutionError: A displacement outside the domain, an inextensible link at the
+            as-cut state (chord = L: it cannot bend under a load), or a link that snaps
+            through before the largest load (the message names where).
+    """
+    d = np.asarray(d, float)
+    _check_displacements(d, params, axial_stretch)
+    loads = [q / load_unit_n_per_m(params) for q in loads_n_per_m]
+    if not loads:
+        return [[] for _ in d]
+    if not axial_stretch and np.any(d == 0.0):
+        raise NoSolutionError(
+            "displacement=0.0 m with a line load and inextensible links: the straight as-cut link "
+            "has chord L and cannot bend under the load; use axial_stretch=True or d > 0"
+        )
+    sign = math.copysign(1.0, loads[-1])
+    rho = params.axial_compliance if axial_stretch else 0.0
+    unloaded = _from_samples(d, params, axial_stretch).solutions
+    out = []
+    for value, sol in zip(d.tolist(), unloaded, strict=True):
+        x, y = _target(value, params)
+        guess = loaded_link.start(sol, x, y, sign, rho)
+        try:
+            out.append(loaded_link.continue_in_load(guess, x, y, loads, rho=rho))
+        except NoSolutionError as error:
+            raise NoSolutionError(f"at displacement={value!r} m: {error}") from None
+    return out
+
+
+def loaded_path(
+    displacement, params: MechanismParams, line_load_n_per_m: float, *, axial_stretch: bool = False
+):
+    """:class:`LoadedPath` at ``displacement`` (m) under ``line_load_n_per_m`` on each link.
+
+    The membrane is bonded along the links, so the sectors' tension difference loads each
+    link normal to itself, a follower load (positive toward +d). Each point is continued in
+    load from the unloaded followed shape (:mod:`bistable_robot.loaded_link`); of the C
+    shape's two mirror images the one bulging with the load is taken (the lower potential).
+    """
+    d = require_finite_array("displacement", displacement).ravel()
+    load = require_finite("line_load_n_per_m", line_load_n_per_m)
+    sols = [column[0] for column in loaded_columns(d, params, [load], axial_stretch=axial_stretch)]
+    unit_e = params.bending_stiffness_n_m2 / params.link_length_m
+    # The load works on the link only, not on its chord: the area between link and chord
+    # (LoadedLinkSolution.potential) counts the strip the chord sweeps as the guided end moves
+    # along -(sin theta0, cos theta0), which is -cos(theta0) d/(2L) (in L**2); take it back out.
+    sweep = -0.5 * math.cos(params.as_cut_angle_rad) * d / params.link_length_m
+    potential = np.array([s.potential for s in sols]) + np.array([s.load for s in sols]) * sweep
+    return LoadedPath(
+        displacement_m=d,
+        line_load_n_per_m=load,
+        force_n=np.array([_force_n(s, params) for s in sols]),
+        energy_j=4.0 * unit_e * np.array([s.energy for s in sols]),
+        potential_j=4.0 * unit_e * potential,
+        stability_margin=np.array([loaded_link.stability_margin(s) for s in sols]),
+        solutions=tuple(sols),
+    )
 
 
 def mechanism_energy(displacement, params: MechanismParams, *, axial_stretch: bool = False):

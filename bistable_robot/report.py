@@ -51,6 +51,54 @@ def _bidea(bias_m: float, **assembly):
 
 
 CALIBRATION_IDS = {"idea_stroke_4kv", "idea_max_force", "stroke_4kv_h4"}
+
+SENSITIVITIES = {
+    "membrane on the shuttle alone": {"membrane_on_links": False},
+    "inextensible links, membrane on the shuttle (paper's model)": {
+        "axial_stretch": False,
+        "membrane_on_links": False,
+    },
+    "bonded at a1": {"bonded_state": "a1"},
+}
+"""Changes of the assembly whose numbers :func:`bidea_predictions` reports beside the model's."""
+
+HELD_DISPLACEMENTS_M = tuple(np.round(np.arange(0.0, 4.01e-3, 0.5e-3), 6))
+"""Load-cell positions (m) of the Fig. 6c curves (the validation bench's)."""
+
+
+def fig6c_readings() -> dict:
+    """Fig. 6c, quasi-static (membrane relaxed), under the two readings of its displacement axis.
+
+    ``"from the voltage-off state"`` (the package's bench): the membrane bonded at a5, as the
+    paper built the device, the load cell holding the shuttle at ``u`` from where it rests with
+    no voltage, moved the way Sector II pushes. ``"from a1 (Fig. 2c)"``: the axis of the
+    paper's own analysis (Fig. 2c runs F_D from a1 and F_M from a1 to a5), i.e. the membrane
+    neutral at a1 with Sector II pushing toward a5. Each curve is the output force (N) at
+    :data:`HELD_DISPLACEMENTS_M`; where a position is past the links' travel the entry says so.
+    """
+    out = {}
+    for reading, state in (("from the voltage-off state (a5)", "a5"), ("from a1 (Fig. 2c)", "a1")):
+        for h in BIASES_M:
+            actuator = _bidea(h, bonded_state=state)
+            _, forward = actuator.travel_m
+            forces = [
+                float(bidea.output_force(actuator, ACTUATOR_VOLTAGE_V, u)) if u < forward else None
+                for u in HELD_DISPLACEMENTS_M
+            ]
+            out[f"{reading} h{h * 1e3:g}"] = {"displacement_m": list(HELD_DISPLACEMENTS_M), "force_n": forces}
+    return out
+
+
+def fig6c_readings_markdown(readings: dict) -> str:
+    """:func:`fig6c_readings` as a Markdown table, forces in mN."""
+    head = " | ".join(f"{u * 1e3:g} mm" for u in HELD_DISPLACEMENTS_M)
+    lines = [f"| reading, device | {head} |", "|---" * (1 + len(HELD_DISPLACEMENTS_M)) + "|"]
+    for name, curve in readings.items():
+        cells = " | ".join("-" if f is None else f"{f * 1e3:.0f}" for f in curve["force_n"])
+        lines.append(f"| {name} | {cells} |")
+    return "\n".join(lines) + "\n"
+
+
 """Rows of :func:`bidea_predictions` whose paper number was used to fit a parameter."""
 
 
@@ -251,7 +299,8 @@ def bidea_predictions() -> dict:
         calibration (:data:`CALIBRATION_IDS`) or prediction, ``rel_error`` = model / paper - 1);
         ``idea``, the I-DEA's stroke and blocked force at 4 kV, stroke curve and pull-in voltage;
         ``bidea``, each bias's :func:`_actuator_numbers` (keys ``h4``, ``h4.5``); ``sensitivity``,
-        the same with inextensible links and with the membrane bonded at a1.
+        the same for each change of :data:`SENSITIVITIES`; ``fig6c_readings``, Fig. 6c under
+        both readings of its axis (:func:`fig6c_readings`).
     """
     material, geometry = calibrated_design().membrane, calibrated_design().actuator
     idea = {
@@ -266,10 +315,7 @@ def bidea_predictions() -> dict:
     model = {f"h{h * 1e3:g}": _actuator_numbers(_bidea(h)) for h in BIASES_M}
     sensitivity = {
         f"{name} h{h * 1e3:g}": _actuator_numbers(_bidea(h, **change))
-        for name, change in (
-            ("inextensible links", {"axial_stretch": False}),
-            ("bonded at a1", {"bonded_state": "a1"}),
-        )
+        for name, change in SENSITIVITIES.items()
         for h in BIASES_M
     }
     rows = (
@@ -300,6 +346,7 @@ def bidea_predictions() -> dict:
         "idea": idea,
         "bidea": model,
         "sensitivity": sensitivity,
+        "fig6c_readings": fig6c_readings(),
     }
 
 

@@ -174,6 +174,11 @@ class Simulator:
         membrane_geometry = self.actuator.membrane_geometry if links else self.design.actuator
         self._kernel = ScalarDEA(self.actuator.material, membrane_geometry)
         self._lookup = self.actuator.lookup
+        # The membrane's line load on the links: q = this * F_D (N/m per N), 0 with the
+        # membrane on the shuttle alone, and then the unloaded 1-D table serves.
+        self._load_per_force = self.actuator.load_per_membrane_force if self._links else 0.0
+        self._loaded = self.actuator.loaded_lookup if self._load_per_force else None
+        self._q_low, self._q_high = self._loaded.load_range if self._loaded else (0.0, 0.0)
         self._d_bonded = self.actuator.bonded_displacement_m
         self._direction = self.actuator.direction
         self._d_low, self._d_high = self._lookup.displacement_range
@@ -256,7 +261,16 @@ class Simulator:
                     f"(timestep {m.opt.timestep:g} s)"
                 )
             held = min(max(mech, self._d_stop_low), self._d_stop_high)
-            force -= self._direction * self._lookup.force_unchecked(held)
+            if self._loaded is None:
+                force -= self._direction * self._lookup.force_unchecked(held)
+                return force
+            load = self._load_per_force * force
+            if not self._q_low <= load <= self._q_high:
+                raise SimulationError(
+                    f"t={d.time:.6g} s: the membrane's line load on the links, {load:.6g} N/m, left "
+                    f"the loaded table's range [{self._q_low:.6g}, {self._q_high:.6g}] N/m"
+                )
+            force -= self._direction * self._loaded.force_unchecked(held, load)
         return force
 
     # --- state ------------------------------------------------------------------------------

@@ -3,7 +3,8 @@
 Usage: .venv/bin/python scripts/bidea_predictions.py [--output-dir docs]
 
 Writes bidea_predictions.json (every number, with the settings that made it) and
-bidea_predictions.md (the table docs/calibration.md shows), both from
+bidea_predictions.md (the table docs/calibration.md shows) and fig6c_readings.md (Fig. 6c under
+the two readings of its axis, which docs/validation.md shows), all from
 :func:`bistable_robot.report.bidea_predictions`. Rows whose datum was used to fit a parameter
 are marked "calibration"; every other row is a prediction. Also reports two sensitivities of
 the assembly: inextensible links, and the membrane bonded at a1.
@@ -14,7 +15,7 @@ import json
 from pathlib import Path
 
 from bistable_robot.atomic import atomic_write
-from bistable_robot.report import bidea_predictions, bidea_predictions_markdown
+from bistable_robot.report import bidea_predictions, bidea_predictions_markdown, fig6c_readings_markdown
 
 
 def main() -> None:
@@ -28,6 +29,9 @@ def main() -> None:
     table = bidea_predictions_markdown(record["table"])
     atomic_write(args.output_dir / "bidea_predictions.md", table)
     print(table, end="")
+    readings = fig6c_readings_markdown(record["fig6c_readings"])
+    atomic_write(args.output_dir / "fig6c_readings.md", readings)
+    print(readings, end="")
     for name, numbers in {**record["bidea"], **record["sensitivity"]}.items():
         print(
             f"{name:24s} stroke {numbers['stroke_4kv_m'] * 1e3:.2f} mm  "

@@ -1,9 +1,11 @@
 """The Bi-DEA assembly: coordinates, signs and the limits that pin them."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from bistable_robot import bidea, dea
+from bistable_robot import bidea, dea, mechanism
 from bistable_robot.bidea import BiDEA
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
@@ -17,6 +19,11 @@ GEOMETRY = DEAGeometry(electrode_width_m=13e-3)
 @pytest.fixture(scope="module")
 def actuator():
     return BiDEA(MechanismParams(bias_m=4e-3, link_width_m=0.26e-3), MATERIAL, GEOMETRY)
+
+
+@pytest.fixture(scope="module")
+def loaded(actuator):
+    return replace(actuator, membrane_on_links=True)
 
 
 def test_bonded_at_a5_maps_u_back_toward_a1(actuator):
@@ -44,10 +51,26 @@ def test_links_are_a_rigid_stop_past_their_travel(actuator):
     assert actuator.resisting_force(forward + 1e-4) == bidea.STOP_FORCE_N
 
 
-def test_output_force_at_rest_is_the_membrane_blocked_force(actuator):
-    # F_M(a5) = 0, so at u = 0 the load cell reads the I-DEA's blocked force w eps V^2 / t_p.
+def test_output_force_at_rest_is_the_membrane_blocked_force(actuator, loaded):
+    # F_M(a5) = 0: with the membrane on the shuttle alone (the paper's model) the load cell
+    # reads the I-DEA's blocked force w eps V^2 / t_p at u = 0; with the membrane on the
+    # links too, the links add the share of their line load q = Delta/2 they pass to the
+    # shuttle, -s F_M(a5, q), with Delta = blocked / w.
     blocked = 13e-3 * MATERIAL.permittivity_f_per_m * 4000.0**2 / MATERIAL.prestretched_thickness_m
     assert float(bidea.output_force(actuator, 4000.0, 0.0)) == pytest.approx(blocked, rel=1e-6)
+    a5, s = actuator.bonded_displacement_m, actuator.direction
+    q = s * 0.5 * blocked / 13e-3
+    links = mechanism.loaded_path(np.array([a5]), actuator.mechanism, q, axial_stretch=True).force_n[0]
+    assert float(bidea.output_force(loaded, 4000.0, 0.0)) == pytest.approx(blocked - s * links, rel=1e-6)
+    assert -s * links > blocked  # measured 0.42 N on top of 0.18 N
+
+
+def test_line_load_follows_the_membrane_force(actuator, loaded):
+    # q = s * Delta / 2 toward +d, Delta = F_D / w: Sector II on pushes +u, i.e. toward -d at a5.
+    assert loaded.load_per_membrane_force == pytest.approx(-0.5 / 13e-3)
+    assert actuator.load_per_membrane_force == 0.0
+    with pytest.raises(ValueError, match="membrane_on_links=True needs axial_stretch=True"):
+        replace(loaded, axial_stretch=False)
 
 
 def test_vanishing_links_give_the_membrane_alone():
@@ -87,8 +110,15 @@ def test_snap_through_voltage_is_the_fold_of_the_net_force(actuator):
     )
 
 
-def test_no_snap_through_when_the_links_are_too_stiff():
-    stiff = BiDEA(MechanismParams(bias_m=4e-3), MATERIAL, GEOMETRY)  # nominal 0.6 mm links
+@pytest.mark.parametrize(
+    ("width", "on_links"), [(0.6e-3, False), (0.8e-3, True)], ids=["paper-model-0.6mm", "loaded-0.8mm"]
+)
+def test_no_snap_through_when_the_links_are_too_stiff(width, on_links):
+    # The drawn 0.6 mm links are too stiff for the membrane on the shuttle alone; the line load
+    # on the links snaps them at 4.27 kV, and 0.8 mm links are too stiff for it too.
+    stiff = BiDEA(
+        MechanismParams(bias_m=4e-3, link_width_m=width), MATERIAL, GEOMETRY, membrane_on_links=on_links
+    )
     with pytest.raises(NoEquilibriumError) as info:
         bidea.snap_through_voltage(stiff)
     assert info.value.reason in ("pull-in", "breakdown")

@@ -1,0 +1,338 @@
+"""The links' force under the membrane's line load, ``F_M(d, q)``: solved directly, or tabulated.
+
+:class:`DirectLoadedLinks` solves each point (the quasi-static solvers of
+:mod:`bistable_robot.bidea`, which ask for a few hundred points along a path), continued from
+the nearest point it solved before. The simulator's callback needs, every step, the force of
+the four links at the shuttle's displacement ``d`` under the line load ``q`` the membrane puts
+on each link at that moment
+(:func:`bistable_robot.mechanism.loaded_path`). Solving the loaded elastica per step is far
+too slow, so the force is tabulated once per design on a tensor grid and joined by bicubic
+splines, piece by piece:
+
+- along ``d``, the pieces of :class:`bistable_robot.mechanism.MechanismLookup` (split at the
+  unloaded path's corners, where the followed branch changes; under a load the corners
+  round off, but their sharpness grows as ``q -> 0``);
+- along ``q``, two pieces, ``[q_low, 0]`` and ``[0, q_high]``: at zero load the C shape's two
+  mirror images swap (a load picks the one that bulges with it), a kink of ``F_M`` in ``q``.
+
+Each grid column (one load) is continued along ``d`` from its neighbour, the way the
+shuttle moves; where that continuation is lost the column restarts from the unloaded shape
+continued in load (:func:`bistable_robot.mechanism.loaded_columns`). A restart inside a
+piece would put a jump of the force inside a cubic: the build refuses it, naming where.
+Every node is checked for stability.
+
+Building a table takes tens of seconds (a few thousand collocation solves), so each one is
+also kept on disk (:func:`cache_folder`), keyed by every input and by the source of the
+modules that compute it: a sweep's worker processes and the next run load it instead.
+
+The interpolation error is measured at build on the cell centres of every other cell in
+both directions (a quarter of the cells, at a quarter of the build's cost), and reported
+like the 1-D table's.
+"""
+
+from __future__ import annotations
+
+import bisect
+import dataclasses
+import functools
+import hashlib
+import inspect
+import itertools
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline, NdPPoly
+
+from . import beam, loaded_link, mechanism
+from ._checks import require_finite_array, require_in_range, require_positive
+from .atomic import atomic_write
+from .errors import NoSolutionError
+from .mechanism import MechanismParams
+
+#: Nodes per sign of the load (Chebyshev, zero included).
+LOAD_POINTS = 9
+#: Environment variable naming the folder of the table cache ("off" disables it).
+CACHE_ENV = "BISTABLE_ROBOT_CACHE"
+
+
+def cache_folder() -> Path | None:
+    """Where built tables are kept: ``$BISTABLE_ROBOT_CACHE``, else
+    ``$XDG_CACHE_HOME/bistable-robot`` (``~/.cache/bistable-robot``); None if set to "off"."""
+    chosen = os.environ.get(CACHE_ENV)
+    if chosen == "off":
+        return None
+    if chosen:
+        return Path(chosen)
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bistable-robot"
+
+
+@functools.cache
+def _source_digest() -> str:
+    """The code that computes a table: a change to it makes every cached table stale."""
+    text = "".join(
+        inspect.getsource(module) for module in (beam, mechanism, loaded_link)
+    ) + inspect.getsource(_build_table)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _cache_path(params: MechanismParams, *key) -> Path | None:
+    folder = cache_folder()
+    if folder is None:
+        return None
+    inputs = repr((dataclasses.astuple(params), key, loaded_link.NODES, loaded_link.NEWTON_TOLERANCE))
+    digest = hashlib.sha256((inputs + _source_digest()).encode()).hexdigest()[:24]
+    return folder / f"loaded-links-{digest}.npz"
+
+
+class DirectLoadedLinks:
+    """``F_M(d, q)`` (N) solved point by point, no table.
+
+    Each point is continued from the nearest one solved before under a load of the same sign
+    (in ``d/h`` and ``q`` per 10 N/m), where that converges to a stable shape; else from the
+    unloaded followed shape continued in load (:func:`bistable_robot.mechanism.loaded_columns`).
+    Zero load is the
+    elliptic solution itself.
+
+    Args:
+        params: The mechanism (axial stretch included).
+    """
+
+    #: Solutions kept as continuation seeds (the most recent ones).
+    KEEP = 64
+
+    def __init__(self, params: MechanismParams):
+        self.params = params
+        self._unit = mechanism.load_unit_n_per_m(params)
+        self._seeds: list[tuple[float, float, loaded_link.LoadedLinkSolution]] = []
+
+    def force(self, d: float, q: float) -> float:
+        """``F_M`` (N) at displacement ``d`` (m) under line load ``q`` (N/m) on each link."""
+        params = self.params
+        if q == 0.0:
+            return float(mechanism._from_samples(np.array([d]), params, True).force_n[0])
+        x, y = mechanism._target(d, params)
+        q_hat = q / self._unit
+        sol = None
+        # Seeds of the same load sign only: across zero load the C shape's mirror images swap
+        # (a continuation through it would stay on the other, metastable, image).
+        same_sign = [k for k in self._seeds if k[1] * q_hat > 0.0]
+        if same_sign:
+            h, scale = params.bias_m, 10.0 / self._unit
+            _, _, seed = min(same_sign, key=lambda k: abs(k[0] - d) / h + abs(k[1] - q_hat) / scale)
+            sol = loaded_link.solve(x, y, q_hat, seed, rho=params.axial_compliance)
+            if sol is not None and loaded_link.stability_margin(sol) <= 0.0:
+                sol = None
+        if sol is None:
+            sol = mechanism.loaded_columns(np.array([d]), params, [q], axial_stretch=True)[0][0]
+        self._seeds = [*self._seeds[-(self.KEEP - 1) :], (d, q_hat, sol)]
+        return mechanism._force_n(sol, params)
+
+
+def _chebyshev(a: float, b: float, n: int) -> np.ndarray:
+    return 0.5 * (a + b) - 0.5 * (b - a) * np.cos(np.linspace(0.0, np.pi, n))
+
+
+def _d_nodes(params: MechanismParams, points: int) -> list[np.ndarray]:
+    """Chebyshev nodes per smooth piece of the unloaded path (as MechanismLookup's), m."""
+    lo, hi = mechanism._table_range(params, True)
+    changes = mechanism.branch_changes(params, axial_stretch=True)
+    edges = sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
+    inset = 1e-9 * params.bias_m
+    nodes = []
+    for a, b in itertools.pairwise(edges):
+        x = _chebyshev(a, b, max(8, round(points * (b - a) / (hi - lo))))
+        x[0] = a if a in (0.0, lo) else a + inset
+        x[-1] = b if b in (0.0, hi) else b - inset
+        nodes.append(x)
+    return nodes
+
+
+def _column(params: MechanismParams, d: np.ndarray, load: float, pieces: list[int]) -> np.ndarray:
+    """``F_M`` (N) at displacements ``d`` (m, sorted) under ``load`` (N/m), continued along d.
+
+    ``pieces[i]`` numbers the smooth piece of ``d[i]``; a restart is allowed only where the
+    piece changes.
+    """
+    if load == 0.0:
+        return mechanism._from_samples(d, params, True).force_n
+    rho = params.axial_compliance
+    q_hat = load / mechanism.load_unit_n_per_m(params)
+    force = np.empty(d.size)
+    previous = None
+    for i, value in enumerate(d.tolist()):
+        x, y = mechanism._target(value, params)
+        sol = None if previous is None else loaded_link.solve(x, y, q_hat, previous, rho=rho)
+        if sol is not None and loaded_link.stability_margin(sol) <= 0.0:
+            sol = None
+        if sol is None:
+            if previous is not None and pieces[i] == pieces[i - 1]:
+                raise NoSolutionError(
+                    f"the links under line_load={load:g} N/m lose their continued shape between "
+                    f"displacement={d[i - 1]!r} and {value!r} m (a snap of the links inside one "
+                    "table piece): the table cannot join that by a cubic"
+                )
+            sol = mechanism.loaded_columns(np.array([value]), params, [load], axial_stretch=True)[0][0]
+        force[i] = mechanism._force_n(sol, params)
+        previous = sol
+    return force
+
+
+def _bicubic(d: np.ndarray, q: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Tensor-product not-a-knot cubic spline of ``values`` (len(d), len(q)): its piecewise
+    coefficients, shape (4, 4, len(d) - 1, len(q) - 1) as :class:`scipy.interpolate.NdPPoly`
+    takes them (splines commute: along q first, then their coefficients along d)."""
+    along_q = CubicSpline(q, values, axis=1).c  # (4, nq - 1, nd)
+    both = CubicSpline(d, along_q, axis=2).c  # (4, nd - 1, 4, nq - 1)
+    return both.transpose(0, 2, 1, 3)
+
+
+class LoadedMechanismLookup:
+    """Bicubic table of ``F_M(d, q)`` (N): four links with axial stretch under a line load.
+
+    Attributes:
+        params: The mechanism.
+        displacement_range: ``(low, high)``, m (the axial-stretch range, -h/2 to 5h/2).
+        load_range: ``(low, high)``, N/m on each link.
+        max_interpolation_error_n: Largest ``|table - direct|`` at the cell centres checked
+            at build, N.
+        build_time_s: Wall time of the build, s.
+    """
+
+    def __init__(self, params, poly: NdPPoly, max_error: float, build_time: float):
+        self.params = params
+        self._poly = poly
+        self._d_breaks = poly.x[0].tolist()
+        self._q_breaks = poly.x[1].tolist()
+        c = poly.c  # (4, 4, nd - 1, nq - 1): d power, q power, d cell, q cell
+        self._cells = [
+            [tuple(c[:, :, i, j].ravel().tolist()) for j in range(c.shape[3])] for i in range(c.shape[2])
+        ]
+        self.displacement_range = (self._d_breaks[0], self._d_breaks[-1])
+        self.load_range = (self._q_breaks[0] ** 3, self._q_breaks[-1] ** 3)
+        self.max_interpolation_error_n = max_error
+        self.build_time_s = build_time
+
+    @classmethod
+    def build(
+        cls,
+        params: MechanismParams,
+        load_range_n_per_m: tuple[float, float],
+        *,
+        points: int = 100,
+        load_points: int = LOAD_POINTS,
+    ) -> LoadedMechanismLookup:
+        """Build the table, or fetch it from the cache.
+
+        Args:
+            params: Mechanism parameters.
+            load_range_n_per_m: ``(low, high)`` load on each link, N/m, ``low < 0 < high``.
+            points: Displacement nodes over the whole range, shared among the pieces.
+            load_points: Nodes per sign of the load, zero included.
+        """
+        low, high = (float(v) for v in require_finite_array("load_range_n_per_m", load_range_n_per_m))
+        if not low < 0.0 < high:
+            raise ValueError(
+                f"load_range_n_per_m={load_range_n_per_m!r} must be (low, high) with low < 0 < high"
+            )
+        return _build(params, low, high, round(require_positive("points", points)), int(load_points))
+
+    def _inside(self, d, q):
+        d = require_finite_array("displacement", d)
+        q = require_finite_array("line_load_n_per_m", q)
+        for name, values, (lo, hi) in (
+            ("displacement", d, self.displacement_range),
+            ("line_load_n_per_m", q, self.load_range),
+        ):
+            outside = (values < lo) | (values > hi)
+            if np.any(outside):
+                require_in_range(name, float(values[outside].ravel()[0]), lo, hi)
+        return np.broadcast_arrays(d, q)
+
+    def force(self, d, q):
+        """``F_M`` (N) at displacement ``d`` (m) under line load ``q`` (N/m): arrays broadcast."""
+        d, q = self._inside(d, q)
+        out = self._poly(np.stack([d.ravel(), np.cbrt(q.ravel())], axis=-1)).reshape(d.shape)
+        return float(out) if out.ndim == 0 else out
+
+    def force_unchecked(self, d: float, q: float) -> float:
+        """``F_M`` (N) at float ``d`` (m) and ``q`` (N/m), no range check: the simulator's
+        per-step call, which checks the range itself. Bicubic Horner, unrolled."""
+        breaks_d, breaks_q = self._d_breaks, self._q_breaks
+        sigma = math.cbrt(q)
+        i = min(max(bisect.bisect_right(breaks_d, d) - 1, 0), len(breaks_d) - 2)
+        j = min(max(bisect.bisect_right(breaks_q, sigma) - 1, 0), len(breaks_q) - 2)
+        t, r = d - breaks_d[i], sigma - breaks_q[j]
+        c = self._cells[i][j]
+        b0 = ((c[0] * r + c[1]) * r + c[2]) * r + c[3]
+        b1 = ((c[4] * r + c[5]) * r + c[6]) * r + c[7]
+        b2 = ((c[8] * r + c[9]) * r + c[10]) * r + c[11]
+        b3 = ((c[12] * r + c[13]) * r + c[14]) * r + c[15]
+        return ((b0 * t + b1) * t + b2) * t + b3
+
+
+@functools.lru_cache(maxsize=32)
+def _build(params: MechanismParams, low: float, high: float, points: int, load_points: int):
+    start = time.perf_counter()
+    path = _cache_path(params, low, high, points, load_points)
+    if path is not None and path.exists():
+        try:
+            with np.load(path) as kept:
+                poly = NdPPoly(kept["c"], (kept["d_breaks"], kept["sigma_breaks"]))
+                error = float(kept["error"])
+            return LoadedMechanismLookup(params, poly, error, time.perf_counter() - start)
+        except (OSError, KeyError, ValueError):
+            pass  # unreadable (a different numpy, a damaged file): build it again
+    poly, error = _build_table(params, low, high, points, load_points)
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(
+                path,
+                lambda tmp: np.savez(
+                    tmp, c=poly.c, d_breaks=poly.x[0], sigma_breaks=poly.x[1], error=np.float64(error)
+                ),
+                suffix=".npz",
+            )
+        except OSError:
+            pass  # a read-only home: the table still works, it is only not kept
+    return LoadedMechanismLookup(params, poly, error, time.perf_counter() - start)
+
+
+def _build_table(params: MechanismParams, low: float, high: float, points: int, load_points: int):
+    """The bicubic pieces over (d, sigma) and the largest error at the checked centres."""
+    d_pieces = _d_nodes(params, points)
+    d = np.concatenate(d_pieces)
+    piece = np.concatenate([np.full(x.size, k) for k, x in enumerate(d_pieces)]).tolist()
+    # Nodes in sigma = cbrt(q): near a corner of the unloaded path the load rounds it off
+    # like an imperfect pitchfork, F - F0 ~ q**(1/3), linear in sigma; a force linear in q
+    # is a cubic in sigma, which the splines hold exactly.
+    q_pieces = [_chebyshev(math.cbrt(low), 0.0, load_points), _chebyshev(0.0, math.cbrt(high), load_points)]
+    q_pieces[0][-1] = q_pieces[1][0] = 0.0
+    # Cell centres of every other cell, checked after the fit.
+    d_check = np.concatenate([0.5 * (x[1:] + x[:-1])[::2] for x in d_pieces])
+    check_piece = np.concatenate([np.full(x[1:][::2].size, k) for k, x in enumerate(d_pieces)]).tolist()
+    q_check = [0.5 * (y[1:] + y[:-1])[::2] for y in q_pieces]
+    values = {sigma: _column(params, d, sigma**3, piece) for y in q_pieces for sigma in y.tolist()}
+    coefs = []
+    for x_piece, k in zip(d_pieces, itertools.count()):
+        rows = np.flatnonzero(np.array(piece) == k)
+        per_q = [
+            _bicubic(x_piece, y, np.stack([values[q][rows] for q in y.tolist()], axis=1)) for y in q_pieces
+        ]
+        coefs.append(np.concatenate(per_q, axis=3))
+    poly = NdPPoly(
+        np.concatenate(coefs, axis=2),
+        (
+            np.concatenate([*(x[:-1] for x in d_pieces), d_pieces[-1][-1:]]),
+            np.concatenate([q_pieces[0][:-1], q_pieces[1]]),
+        ),
+    )
+    error = 0.0
+    for sigma in np.concatenate(q_check).tolist():
+        direct = _column(params, d_check, sigma**3, check_piece)
+        table = poly(np.stack([d_check, np.full(d_check.size, sigma)], axis=-1))
+        error = max(error, float(np.max(np.abs(table - direct))))
+    return poly, error

@@ -1,0 +1,149 @@
+"""The membrane on the links (``assembly.membrane_on_links=True``): fitted, benched, and set
+beside the default model (the membrane on the shuttle alone).
+
+Usage: .venv/bin/python scripts/loaded_links_report.py [--output-dir docs/loaded_links] [--workers N]
+
+1. Fits the loaded model to the paper's five calibration data (``calibrate``, the same rows
+   as ``scripts/calibrate.py``; never a Bi-DEA force) and writes ``design.toml``: run it with
+   ``--design docs/loaded_links/design.toml``.
+2. Runs the validation table's device rows (Figs. 4b, 6a-6c and the pads: every row but the
+   crawls) on that design and writes them beside the default model's (``docs/validation.json``)
+   in ``validation.json`` / ``validation.md``, with the Fig. 6a-6c figures and their CSVs.
+3. Accounts for the strokes: the link width each paper stroke needs under this model, and
+   what the other numbers are at each width (quasi-static).
+4. Runs one crawl (horizontal paper, 1 Hz) and records how it ends.
+Every number goes to ``loaded_links.json``.
+"""
+
+import argparse
+import importlib.util
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from bistable_robot import bidea, validation
+from bistable_robot.atomic import atomic_write
+from bistable_robot.bench import PAPER_BENCH
+from bistable_robot.calibration import _link_width_root, calibrate
+from bistable_robot.design import RobotDesign
+from bistable_robot.errors import SimulationError
+from bistable_robot.paper import number
+
+CRAWL_ROWS = {"speed_horizontal_paper_1hz", "speed_vertical_acrylic_max", "trend_speed_peak_1hz"}
+DEVICE_ROWS = [
+    i
+    for i in validation.row_ids()
+    if i not in CRAWL_ROWS and not i.startswith(("trend_vertical", "gap_", "payload_"))
+]
+STROKES = {
+    "h4": (4e-3, number("bidea_stroke_4kv_h4").si),
+    "h4.5": (4.5e-3, number("bidea_stroke_4kv_h4.5").si),
+}
+
+
+def _figures():
+    """scripts/paper_figures.py's figure functions (a script, so loaded by path)."""
+    path = Path(__file__).with_name("paper_figures.py")
+    spec = importlib.util.spec_from_file_location("paper_figures", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _stroke_accounting(design: RobotDesign) -> dict:
+    """For each paper stroke: the link width that gives it, and the strokes and the largest
+    held force of both devices at that width (quasi-static, membrane relaxed)."""
+    out = {}
+    for name, (bias, stroke) in STROKES.items():
+        actuator = design.replace({"mechanism.bias_m": bias}).bidea()
+        try:
+            width = _link_width_root(actuator, 4000.0, stroke)
+        except ValueError as error:
+            out[name] = {"paper_stroke_m": stroke, "link_width_m": None, "why": str(error)}
+            continue
+        at_width = {}
+        for other, (h, _) in STROKES.items():
+            device = design.replace({"mechanism.bias_m": h, "mechanism.link_width_m": width}).bidea()
+            force, where = bidea.max_output_force(device, 4000.0, points=201)
+            at_width[other] = {
+                "stroke_m": bidea.step_stroke(device, 4000.0),
+                "max_force_n": force,
+                "max_force_at_m": where,
+            }
+        out[name] = {"paper_stroke_m": stroke, "link_width_m": width, "at_this_width": at_width}
+    return out
+
+
+def _crawl(design: RobotDesign) -> dict:
+    from bistable_robot.simulator import simulate
+
+    try:
+        summary = simulate("horizontal-paper", frequency=1.0, cycles=4, design=design).summary
+    except SimulationError as error:
+        return {"error": str(error)}
+    return {k: summary.get(k) for k in ("speed_mm_s", "fell", "fell_at_s", "fell_reason")}
+
+
+def _markdown(rows: list[dict], default: dict) -> str:
+    lines = [
+        "| id | kind | paper | membrane on the shuttle (default) | membrane on the links too | unit |",
+        "|---|---|---|---|---|---|",
+    ]
+
+    def cell(r):
+        if r is None:
+            return ""
+        if isinstance(r["sim"], bool):
+            return ("yes" if r["sim"] else "**no**") if r["kind"] == "trend" else str(r["sim"])
+        mark = "" if r["passed"] else "**"
+        return f"{mark}{r['sim']:.4g} ({100 * r['rel_error']:+.0f} %){mark}"
+
+    for r in rows:
+        paper = "" if r["paper"] is None else f"{r['paper']:.4g}"
+        before = cell(default.get(r["id"]))
+        lines.append(f"| `{r['id']}` | {r['kind']} | {paper} | {before} | {cell(r)} | {r['unit']} |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output-dir", type=Path, default=Path("docs/loaded_links"))
+    parser.add_argument("--workers", type=int, default=os.cpu_count())
+    args = parser.parse_args()
+    out = args.output_dir
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+
+    prior = RobotDesign().replace({"assembly.membrane_on_links": True})
+    design, report = calibrate(prior, PAPER_BENCH)
+    atomic_write(out / "design.toml", design.to_toml())
+    atomic_write(out / "calibration.txt", report.format() + "\n")
+    print(report.format())
+
+    rows = [r for r in validation.ROWS if r.id in DEVICE_ROWS]
+    needs = list(dict.fromkeys(k for r in rows for k in r.needs()))
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        results = validation.run_all(needs, executor=pool, design=design)
+    table = validation.validate(DEVICE_ROWS, results=results, design=design)
+    default = {r["id"]: r for r in json.loads(Path("docs/validation.json").read_text())}
+    figures = _figures()
+    for draw in (figures.fig_4b, figures.fig_6a, figures.fig_6b, figures.fig_6c):
+        draw(results, out / "figures")
+    accounting = _stroke_accounting(design)
+    crawl = _crawl(design)
+    record = {
+        "design_changes": design.changes_from(RobotDesign()),
+        "calibration": report.to_dict(),
+        "validation": table,
+        "stroke_accounting": accounting,
+        "crawl_horizontal_paper_1hz": crawl,
+    }
+    atomic_write(out / "loaded_links.json", json.dumps(record, indent=2, default=str) + "\n")
+    atomic_write(out / "validation.json", json.dumps(table, indent=2) + "\n")
+    atomic_write(out / "validation.md", _markdown(table, default))
+    print(validation.format_table(table))
+    print(json.dumps({"stroke_accounting": accounting, "crawl": crawl}, indent=2, default=str))
+
+
+if __name__ == "__main__":
+    main()
