@@ -53,7 +53,7 @@ def _bidea(bias_m: float, **assembly):
 CALIBRATION_IDS = {"idea_stroke_4kv", "idea_max_force", "stroke_4kv_h4"}
 
 SENSITIVITIES = {
-    "membrane on the shuttle alone": {"membrane_on_links": False},
+    "membrane on the links too (same fit)": {"membrane_on_links": True},
     "inextensible links, membrane on the shuttle (paper's model)": {
         "axial_stretch": False,
         "membrane_on_links": False,

@@ -10,9 +10,10 @@ the :class:`bistable_robot.simulator.Simulator`'s MJCF with its callbacks, the b
 same scene with ``robot.xml`` swapped for ``robot_builtin.xml`` (a built-in servo on the
 shuttle, lag-free pads); both are stepped by the same bare ``mj_step`` loop under constant
 controls. The full model is also timed through ``Simulator.step`` (controls and divergence
-checks every step), what a gait run pays, beside the same Simulator with the membrane on
-the links too (``assembly.membrane_on_links=True``: the loaded links' 2-D table instead of
-the links' 1-D one), so the cost of the loaded links is a ratio measured in the same run.
+checks every step), what a gait run pays; and on the actuator bench (no contacts) the default
+Simulator against the one with the membrane on the links too (``membrane_on_links=True``: the
+loaded links' 2-D table instead of the links' 1-D one), the cost of the loaded links as a
+ratio measured in the same run.
 The sweep is both of the paper's lines (h = 4 and 4.5 mm) at 0.1, 0.2, 0.5, 1 and 2 Hz on
 horizontal paper, one process per core, into a
 temporary CSV. Prints one JSON object.
@@ -84,13 +85,22 @@ def main() -> None:
     parser.add_argument("--no-sweep", action="store_true", help="skip the Fig. 11 sweep timing")
     args = parser.parse_args()
     baseline = builtin_model(args.scenario)
-    full, builtin, wrapped, loaded = [], [], [], []
-    with Simulator(args.scenario) as sim, Simulator(args.scenario, membrane_on_links=True) as on_links:
+    full, builtin, wrapped, bench, bench_loaded = [], [], [], [], []
+    with Simulator(args.scenario) as sim:
         for _ in range(args.repeats):
             builtin.append(rate_builtin(baseline, args.steps))
             full.append(rate_full(sim, args.steps))
             wrapped.append(rate_simulator_step(sim, args.steps))
-            loaded.append(rate_simulator_step(on_links, args.steps))
+    # The loaded links against the default on the actuator bench (frame welded, no contacts):
+    # on the floor the loaded robot is thrown off it under the push, and fewer contacts would
+    # make its steps look cheaper than the callback is.
+    with (
+        Simulator("bench-actuator") as plain,
+        Simulator("bench-actuator", membrane_on_links=True) as on_links,
+    ):
+        for _ in range(args.repeats):
+            bench.append(rate_simulator_step(plain, args.steps))
+            bench_loaded.append(rate_simulator_step(on_links, args.steps))
     sweep = {}
     if not args.no_sweep:
         from bistable_robot.sweep import run_sweep
@@ -117,8 +127,9 @@ def main() -> None:
                 "ratio_full_over_builtin": max(full) / max(builtin),
                 "simulator_step_per_s": max(wrapped),
                 "ratio_simulator_step_over_builtin": max(wrapped) / max(builtin),
-                "simulator_step_membrane_on_links_per_s": max(loaded),
-                "ratio_membrane_on_links_over_default": max(loaded) / max(wrapped),
+                "bench_simulator_step_per_s": max(bench),
+                "bench_simulator_step_membrane_on_links_per_s": max(bench_loaded),
+                "ratio_membrane_on_links_over_default": max(bench_loaded) / max(bench),
                 "realtime_factor_full": max(full) * baseline.opt.timestep,
             },
             indent=2,

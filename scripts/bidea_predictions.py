@@ -4,7 +4,8 @@ Usage: .venv/bin/python scripts/bidea_predictions.py [--output-dir docs]
 
 Writes bidea_predictions.json (every number, with the settings that made it) and
 bidea_predictions.md (the table docs/calibration.md shows) and fig6c_readings.md (Fig. 6c under
-the two readings of its axis, which docs/validation.md shows), all from
+the two readings of its axis, also written into docs/validation.md between its fig6c
+markers), all from
 :func:`bistable_robot.report.bidea_predictions`. Rows whose datum was used to fit a parameter
 are marked "calibration"; every other row is a prediction. Also reports two sensitivities of
 the assembly: inextensible links, and the membrane bonded at a1.
@@ -14,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from bistable_robot.atomic import atomic_write
+from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.report import bidea_predictions, bidea_predictions_markdown, fig6c_readings_markdown
 
 
@@ -31,6 +32,9 @@ def main() -> None:
     print(table, end="")
     readings = fig6c_readings_markdown(record["fig6c_readings"])
     atomic_write(args.output_dir / "fig6c_readings.md", readings)
+    validation_md = args.output_dir / "validation.md"
+    if validation_md.exists():
+        write_between_markers(validation_md, "<!-- fig6c:start -->", "<!-- fig6c:end -->", readings)
     print(readings, end="")
     for name, numbers in {**record["bidea"], **record["sensitivity"]}.items():
         print(

@@ -141,3 +141,29 @@ def minimise_rod(x_end, y_end, theta_start, *, segments=100):
     basis = ds * np.column_stack([-np.sin(t), np.cos(t)])
     (fx, fy), *_ = np.linalg.lstsq(basis, grad(t), rcond=None)
     return {"energy": energy(t), "fx": fx, "fy": fy, "theta": t, "success": res.success}
+
+
+def mechanism_reference_force(params, d, *, axial_stretch=False):
+    """F_M (N) of four links by :func:`follow`, continued outward from the two-inflection shape
+    at d = h, in ``mechanism_force``'s convention: the force on each link at its guided end
+    projected on the motion axis, times four, positive while the links resist motion toward a5.
+
+    Args:
+        params: A ``MechanismParams`` (geometry and material only are read).
+        d: Displacements from a1, m, shape (n,).
+        axial_stretch: The Reissner rod with the local strain (else inextensible).
+    """
+    import math
+
+    h, th0, length = params.bias_m, params.as_cut_angle_rad, params.link_length_m
+    rho = params.axial_compliance if axial_stretch else 0.0
+
+    def end(value):
+        return 1 - value / length * math.sin(th0), -value / length * math.cos(th0)
+
+    start = follow([end(h)], two_inflection_guess(*end(h), amplitude=0.27), rho=rho)[0]
+    up, down = d[d >= h], d[d < h][::-1]
+    results = dict(zip(up, follow([end(v) for v in up], start, rho=rho), strict=True))
+    results.update(zip(down, follow([end(v) for v in down], start, rho=rho), strict=True))
+    fx, fy = np.array([[results[v]["fx"], results[v]["fy"]] for v in d]).T
+    return -4.0 * params.force_unit_n * (fx * math.sin(th0) + fy * math.cos(th0))

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 import pytest
-from elastica_reference import follow, two_inflection_guess
+from elastica_reference import mechanism_reference_force
 
 from bistable_robot import calibration, cli, dea, mechanism
 from bistable_robot.bench import PAPER_BENCH, BenchRow, format_bench_csv, read_bench_csv
@@ -34,31 +34,12 @@ def test_paper_table_reproduces_the_stored_calibration():
     assert set(design.changes_from(RobotDesign())) == set(calibration.FITTED_FIELDS.values())
 
 
-def elastica_drag_curve(params, d):
-    """F_M (N) of four links from the independent solve_bvp elastica (extensible: the Reissner
-    rod with the local strain), continued outward from d = h, in mechanism_force's convention:
-    the force on each link at its guided end projected on the motion axis, times four, positive
-    while the links resist the shuttle's motion toward a5."""
-    h, th0, length = params.bias_m, params.as_cut_angle_rad, params.link_length_m
-
-    def end(value):
-        return 1 - value / length * math.sin(th0), -value / length * math.cos(th0)
-
-    rho = params.axial_compliance
-    start = follow([end(h)], two_inflection_guess(*end(h), amplitude=0.27), rho=rho)[0]
-    up, down = d[d >= h], d[d < h][::-1]
-    results = dict(zip(up, follow([end(v) for v in up], start, rho=rho), strict=True))
-    results.update(zip(down, follow([end(v) for v in down], start, rho=rho), strict=True))
-    fx, fy = np.array([[results[v]["fx"], results[v]["fy"]] for v in d]).T
-    return -4.0 * params.force_unit_n * (fx * math.sin(th0) + fy * math.cos(th0))
-
-
 def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys):
     base = RobotDesign()
     true_width = 0.35e-3
     params = mechanism.MechanismParams(bias_m=4e-3, link_width_m=true_width)  # base E, 2 GPa
     d = np.linspace(0.1, 1.8, 15) * params.bias_m
-    force = elastica_drag_curve(params, d)
+    force = mechanism_reference_force(params, d, axial_stretch=True)
     # The reference is the curve mechanism_force means (same links, same sign): 2e-4 in test_mechanism.
     ours = mechanism.mechanism_force(d, bias=4e-3, link_width=true_width, axial_stretch=True)
     assert np.max(np.abs(ours - force)) / np.max(np.abs(force)) < 1e-3

@@ -10,28 +10,12 @@ import time
 
 import numpy as np
 import pytest
-from elastica_reference import follow, two_inflection_guess
+from elastica_reference import follow, mechanism_reference_force, two_inflection_guess
 from loaded_elastica_reference import loaded_path, reference_loaded_force, solve_loaded
 
 from bistable_robot.mechanism import MechanismParams, stable_path
 
 SOFT_45 = MechanismParams(bias_m=4.5e-3, link_width_m=0.35e-3)
-
-
-def unloaded_reference_force(params, d, *, axial_stretch):
-    """F_M (N) from ``elastica_reference`` (as ``test_mechanism.reference_force``)."""
-    h, th0, length = params.bias_m, params.as_cut_angle_rad, params.link_length_m
-    rho = params.axial_compliance if axial_stretch else 0.0
-
-    def end(value):
-        return 1 - value / length * math.sin(th0), -value / length * math.cos(th0)
-
-    start = follow([end(h)], two_inflection_guess(*end(h), amplitude=0.27), rho=rho)[0]
-    up, down = d[d >= h], d[d < h][::-1]
-    results = dict(zip(up, follow([end(v) for v in up], start, rho=rho), strict=True))
-    results.update(zip(down, follow([end(v) for v in down], start, rho=rho), strict=True))
-    fx, fy = np.array([[results[v]["fx"], results[v]["fy"]] for v in d]).T
-    return -4.0 * params.force_unit_n * (fx * math.sin(th0) + fy * math.cos(th0))
 
 
 @pytest.mark.parametrize("axial_stretch", [False, True])
@@ -44,7 +28,7 @@ def test_unloaded_limit_matches_the_unloaded_reference_and_the_package(axial_str
     ours = info["force_n"]
     peak = np.max(np.abs(ours))
     same_model = (
-        np.max(np.abs(ours - unloaded_reference_force(params, d, axial_stretch=axial_stretch))) / peak
+        np.max(np.abs(ours - mechanism_reference_force(params, d, axial_stretch=axial_stretch))) / peak
     )
     package = np.max(np.abs(ours - stable_path(d, params, axial_stretch=axial_stretch).force_n)) / peak
     print(

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from elastica_reference import follow, two_inflection_guess
+from elastica_reference import mechanism_reference_force
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -17,29 +17,12 @@ NOMINAL = mech.MechanismParams(bias_m=4e-3)
 BIASES = [4e-3, 4.5e-3]
 
 
-def reference_force(params, d, *, axial_stretch=False):
-    """F_M (N) from the independent solve_bvp elastica, continued outward from d = h."""
-    h, th0 = params.bias_m, params.as_cut_angle_rad
-    rho = params.axial_compliance if axial_stretch else 0.0
-
-    def end(value):
-        return 1 - value / params.link_length_m * math.sin(th0), -value / params.link_length_m * math.cos(th0)
-
-    start = follow([end(h)], two_inflection_guess(*end(h), amplitude=0.27), rho=rho)[0]
-    up, down = d[d >= h], d[d < h][::-1]
-    results = dict(zip(up, follow([end(v) for v in up], start, rho=rho), strict=True))
-    results.update(zip(down, follow([end(v) for v in down], start, rho=rho), strict=True))
-    unit = 4.0 * params.force_unit_n
-    fx, fy = np.array([[results[v]["fx"], results[v]["fy"]] for v in d]).T
-    return -unit * (fx * math.sin(th0) + fy * math.cos(th0))
-
-
 @pytest.mark.parametrize("bias", BIASES)
 def test_force_matches_independent_bvp_elastica(bias):
     params = mech.MechanismParams(bias_m=bias)
     d = np.linspace(0.02, 1.8, 37) * bias
     ours = mech.stable_path(d, params).force_n
-    ref = reference_force(params, d)
+    ref = mechanism_reference_force(params, d)
     error = np.max(np.abs(ours - ref)) / np.max(np.abs(ref))
     print(f"h = {bias * 1e3} mm: max |elliptic - BVP| / peak = {error:.1e}")
     assert error < 1e-6  # measured 4e-10 (brief: < 0.5 %)
@@ -51,7 +34,7 @@ def test_axial_stretch_surrogate_matches_extensible_bvp(bias):
     params = mech.MechanismParams(bias_m=bias)
     d = np.linspace(0.02, 1.8, 37) * bias
     ours = mech.stable_path(d, params, axial_stretch=True).force_n
-    ref = reference_force(params, d, axial_stretch=True)
+    ref = mechanism_reference_force(params, d, axial_stretch=True)
     error = np.max(np.abs(ours - ref)) / np.max(np.abs(ref))
     print(f"h = {bias * 1e3} mm, stretch: max |surrogate - extensible BVP| / peak = {error:.1e}")
     assert error < 1e-3  # measured 2e-4
