@@ -257,6 +257,8 @@ class RobotDesign:
             group, leaf = self.resolve(name).split(".")
             if type(value) is int and isinstance(getattr(getattr(self, group), leaf), float):
                 value = float(value)  # 4 in a file or on a command line is the float 4.0
+            elif isinstance(value, float) and type(value) is not float:
+                value = float(value)  # a numpy float from a fit: a plain float (its TOML, digest)
             grouped.setdefault(group, {})[leaf] = value
         return dataclasses.replace(
             self, **{g: dataclasses.replace(getattr(self, g), **leaves) for g, leaves in grouped.items()}
@@ -344,7 +346,7 @@ def _toml_value(value) -> str:
     if isinstance(value, int):
         return str(value)
     if isinstance(value, float):
-        return repr(value)  # shortest repr: read back exactly
+        return repr(float(value))  # shortest repr: read back exactly (numpy's repr names its type)
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
     raise ValueError(f"design value {value!r} cannot be written to TOML")

@@ -1,10 +1,9 @@
 """The links' force under the membrane's line load, ``F_M(d, q)``: solved directly, or tabulated.
 
 :class:`DirectLoadedLinks` solves each point (the quasi-static solvers of
-:mod:`bistable_robot.bidea`, which ask for a few hundred points along a path), continued from
-the nearest point it solved before. The simulator's callback needs, every step, the force of
-the four links at the shuttle's displacement ``d`` under the line load ``q`` the membrane puts
-on each link at that moment
+:mod:`bistable_robot.bidea`, which ask for a few hundred points along a path). The simulator's
+callback needs, every step, the force of the four links at the shuttle's displacement ``d``
+under the line load ``q`` the membrane puts on each link at that moment
 (:func:`bistable_robot.mechanism.loaded_path`). Solving the loaded elastica per step is far
 too slow, so the force is tabulated once per design on a tensor grid and joined by bicubic
 splines, piece by piece:
@@ -15,11 +14,12 @@ splines, piece by piece:
 - along ``q``, two pieces, ``[q_low, 0]`` and ``[0, q_high]``: at zero load the C shape's two
   mirror images swap (a load picks the one that bulges with it), a kink of ``F_M`` in ``q``.
 
-Each grid column (one load) is continued along ``d`` from its neighbour, the way the
-shuttle moves; where that continuation is lost the column restarts from the unloaded shape
-continued in load (:func:`bistable_robot.mechanism.loaded_columns`). A restart inside a
-piece would put a jump of the force inside a cubic: the build refuses it, naming where.
-Every node is checked for stability.
+Every node is the shape :class:`bistable_robot.mechanism.LoadedFollower` follows: within each
+smooth piece of the unloaded path and each sign of the load, continued from the piece's
+middle, where the unloaded shape is continued in load taking the C shape's mirror image that
+bulges with the load. A link that snaps through under a load before the table's largest one
+(a fold of that continuation) fails the build, naming where. Every node is checked for
+stability.
 
 Building a table takes tens of seconds (a few thousand collocation solves), so each one is
 also kept on disk (:func:`cache_folder`), keyed by every input and by the source of the
@@ -40,6 +40,7 @@ import inspect
 import itertools
 import math
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -49,7 +50,6 @@ from scipy.interpolate import CubicSpline, NdPPoly
 from . import beam, loaded_link, mechanism
 from ._checks import require_finite_array, require_in_range, require_positive
 from .atomic import atomic_write
-from .errors import NoSolutionError
 from .mechanism import MechanismParams
 
 #: Nodes per sign of the load (Chebyshev, zero included).
@@ -72,10 +72,8 @@ def cache_folder() -> Path | None:
 @functools.cache
 def _source_digest() -> str:
     """The code that computes a table: a change to it makes every cached table stale."""
-    text = "".join(
-        inspect.getsource(module) for module in (beam, mechanism, loaded_link)
-    ) + inspect.getsource(_build_table)
-    return hashlib.sha256(text.encode()).hexdigest()
+    modules = (beam, mechanism, loaded_link, sys.modules[__name__])
+    return hashlib.sha256("".join(inspect.getsource(m) for m in modules).encode()).hexdigest()
 
 
 def _cache_path(params: MechanismParams, *key) -> Path | None:
@@ -88,47 +86,23 @@ def _cache_path(params: MechanismParams, *key) -> Path | None:
 
 
 class DirectLoadedLinks:
-    """``F_M(d, q)`` (N) solved point by point, no table.
-
-    Each point is continued from the nearest one solved before under a load of the same sign
-    (in ``d/h`` and ``q`` per 10 N/m), where that converges to a stable shape; else from the
-    unloaded followed shape continued in load (:func:`bistable_robot.mechanism.loaded_columns`).
-    Zero load is the
-    elliptic solution itself.
+    """``F_M(d, q)`` (N) solved point by point, no table: the branch the table holds
+    (:class:`bistable_robot.mechanism.LoadedFollower`), each point continued from the nearest
+    one solved before. Zero load is the elliptic solution itself.
 
     Args:
         params: The mechanism (axial stretch included).
     """
 
-    #: Solutions kept as continuation seeds (the most recent ones).
-    KEEP = 64
-
     def __init__(self, params: MechanismParams):
         self.params = params
-        self._unit = mechanism.load_unit_n_per_m(params)
-        self._seeds: list[tuple[float, float, loaded_link.LoadedLinkSolution]] = []
+        self._follower = mechanism.LoadedFollower(params, axial_stretch=True)
 
     def force(self, d: float, q: float) -> float:
         """``F_M`` (N) at displacement ``d`` (m) under line load ``q`` (N/m) on each link."""
-        params = self.params
         if q == 0.0:
-            return float(mechanism._from_samples(np.array([d]), params, True).force_n[0])
-        x, y = mechanism._target(d, params)
-        q_hat = q / self._unit
-        sol = None
-        # Seeds of the same load sign only: across zero load the C shape's mirror images swap
-        # (a continuation through it would stay on the other, metastable, image).
-        same_sign = [k for k in self._seeds if k[1] * q_hat > 0.0]
-        if same_sign:
-            h, scale = params.bias_m, 10.0 / self._unit
-            _, _, seed = min(same_sign, key=lambda k: abs(k[0] - d) / h + abs(k[1] - q_hat) / scale)
-            sol = loaded_link.solve(x, y, q_hat, seed, rho=params.axial_compliance)
-            if sol is not None and loaded_link.stability_margin(sol) <= 0.0:
-                sol = None
-        if sol is None:
-            sol = mechanism.loaded_columns(np.array([d]), params, [q], axial_stretch=True)[0][0]
-        self._seeds = [*self._seeds[-(self.KEEP - 1) :], (d, q_hat, sol)]
-        return mechanism._force_n(sol, params)
+            return float(mechanism._from_samples(np.array([float(d)]), self.params, True).force_n[0])
+        return mechanism._force_n(self._follower.solve(float(d), float(q)), self.params)
 
 
 def _chebyshev(a: float, b: float, n: int) -> np.ndarray:
@@ -150,34 +124,24 @@ def _d_nodes(params: MechanismParams, points: int) -> list[np.ndarray]:
     return nodes
 
 
-def _column(params: MechanismParams, d: np.ndarray, load: float, pieces: list[int]) -> np.ndarray:
-    """``F_M`` (N) at displacements ``d`` (m, sorted) under ``load`` (N/m), continued along d.
-
-    ``pieces[i]`` numbers the smooth piece of ``d[i]``; a restart is allowed only where the
-    piece changes.
-    """
-    if load == 0.0:
-        return mechanism._from_samples(d, params, True).force_n
-    rho = params.axial_compliance
-    q_hat = load / mechanism.load_unit_n_per_m(params)
-    force = np.empty(d.size)
-    previous = None
-    for i, value in enumerate(d.tolist()):
-        x, y = mechanism._target(value, params)
-        sol = None if previous is None else loaded_link.solve(x, y, q_hat, previous, rho=rho)
-        if sol is not None and loaded_link.stability_margin(sol) <= 0.0:
-            sol = None
-        if sol is None:
-            if previous is not None and pieces[i] == pieces[i - 1]:
-                raise NoSolutionError(
-                    f"the links under line_load={load:g} N/m lose their continued shape between "
-                    f"displacement={d[i - 1]!r} and {value!r} m (a snap of the links inside one "
-                    "table piece): the table cannot join that by a cubic"
-                )
-            sol = mechanism.loaded_columns(np.array([value]), params, [load], axial_stretch=True)[0][0]
-        force[i] = mechanism._force_n(sol, params)
-        previous = sol
-    return force
+def _forces(params: MechanismParams, d: np.ndarray, loads: np.ndarray) -> np.ndarray:
+    """``F_M`` (N) at displacements ``d`` (m) under each of ``loads`` (N/m), shape
+    (len(d), len(loads)), by :class:`bistable_robot.mechanism.LoadedFollower`: each piece's
+    points taken from its middle outward, so every continuation is a short one."""
+    out = np.empty((d.size, loads.size))
+    zero = loads == 0.0
+    if np.any(zero):
+        out[:, zero] = mechanism._from_samples(d, params, True).force_n[:, None]
+    follower = mechanism.LoadedFollower(params, axial_stretch=True)
+    pieces = np.array([follower.piece(v) for v in d.tolist()])
+    for k in np.unique(pieces):
+        rows = np.flatnonzero(pieces == k)
+        middle = 0.5 * (follower.edges[k] + follower.edges[k + 1])
+        rows = rows[np.argsort(np.abs(d[rows] - middle), kind="stable")]
+        for j in np.flatnonzero(~zero)[np.argsort(np.abs(loads[~zero]), kind="stable")]:
+            for i in rows:
+                out[i, j] = mechanism._force_n(follower.solve(float(d[i]), float(loads[j])), params)
+    return out
 
 
 def _bicubic(d: np.ndarray, q: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -305,34 +269,28 @@ def _build_table(params: MechanismParams, low: float, high: float, points: int, 
     """The bicubic pieces over (d, sigma) and the largest error at the checked centres."""
     d_pieces = _d_nodes(params, points)
     d = np.concatenate(d_pieces)
-    piece = np.concatenate([np.full(x.size, k) for k, x in enumerate(d_pieces)]).tolist()
+    piece = np.concatenate([np.full(x.size, k) for k, x in enumerate(d_pieces)])
     # Nodes in sigma = cbrt(q): near a corner of the unloaded path the load rounds it off
     # like an imperfect pitchfork, F - F0 ~ q**(1/3), linear in sigma; a force linear in q
     # is a cubic in sigma, which the splines hold exactly.
     q_pieces = [_chebyshev(math.cbrt(low), 0.0, load_points), _chebyshev(0.0, math.cbrt(high), load_points)]
     q_pieces[0][-1] = q_pieces[1][0] = 0.0
-    # Cell centres of every other cell, checked after the fit.
-    d_check = np.concatenate([0.5 * (x[1:] + x[:-1])[::2] for x in d_pieces])
-    check_piece = np.concatenate([np.full(x[1:][::2].size, k) for k, x in enumerate(d_pieces)]).tolist()
-    q_check = [0.5 * (y[1:] + y[:-1])[::2] for y in q_pieces]
-    values = {sigma: _column(params, d, sigma**3, piece) for y in q_pieces for sigma in y.tolist()}
+    sigma = np.concatenate([q_pieces[0][:-1], q_pieces[1]])
+    values = _forces(params, d, sigma**3)
     coefs = []
     for x_piece, k in zip(d_pieces, itertools.count()):
-        rows = np.flatnonzero(np.array(piece) == k)
-        per_q = [
-            _bicubic(x_piece, y, np.stack([values[q][rows] for q in y.tolist()], axis=1)) for y in q_pieces
-        ]
+        rows = values[piece == k]
+        lower, upper = rows[:, :load_points], rows[:, load_points - 1 :]
+        per_q = [_bicubic(x_piece, y, v) for y, v in zip(q_pieces, (lower, upper), strict=True)]
         coefs.append(np.concatenate(per_q, axis=3))
     poly = NdPPoly(
         np.concatenate(coefs, axis=2),
-        (
-            np.concatenate([*(x[:-1] for x in d_pieces), d_pieces[-1][-1:]]),
-            np.concatenate([q_pieces[0][:-1], q_pieces[1]]),
-        ),
+        (np.concatenate([*(x[:-1] for x in d_pieces), d_pieces[-1][-1:]]), sigma),
     )
-    error = 0.0
-    for sigma in np.concatenate(q_check).tolist():
-        direct = _column(params, d_check, sigma**3, check_piece)
-        table = poly(np.stack([d_check, np.full(d_check.size, sigma)], axis=-1))
-        error = max(error, float(np.max(np.abs(table - direct))))
+    # Cell centres of every other cell, checked after the fit.
+    d_check = np.concatenate([0.5 * (x[1:] + x[:-1])[::2] for x in d_pieces])
+    sigma_check = np.concatenate([0.5 * (y[1:] + y[:-1])[::2] for y in q_pieces])
+    direct = _forces(params, d_check, sigma_check**3)
+    grid = np.stack(np.meshgrid(d_check, sigma_check, indexing="ij"), axis=-1)
+    error = float(np.max(np.abs(poly(grid.reshape(-1, 2)).reshape(direct.shape) - direct)))
     return poly, error

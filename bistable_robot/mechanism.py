@@ -457,19 +457,118 @@ def loaded_columns(d, params: MechanismParams, loads_n_per_m, *, axial_stretch: 
     return out
 
 
+class LoadedFollower:
+    """The loaded links' stable shape at any ``(d, q)``, continued within each smooth piece of
+    the unloaded path (between its branch changes, :func:`branch_changes`) and each sign of
+    the load.
+
+    The first point of a (piece, sign) is the unloaded followed shape at the piece's middle
+    continued in load (:func:`loaded_columns`: the C shape takes the mirror image that bulges
+    with the load); every later one is continued, in load and then along ``d``, from the
+    nearest point solved before in the same piece and sign. Never through a corner of the
+    unloaded path: coming through one under a small load, a continuation can stay on the
+    mirror image bulging against the load, which snaps through a little further on (0.6 mm
+    links at 0.04 N/m, 0.3 mm past the corner), and never through zero load, where the images
+    swap. Nor from the unloaded shape at every ``d``: right past a corner that shape is at a
+    pitchfork (margin near zero) and Newton's method does not leave it.
+
+    Args:
+        params: The mechanism.
+        axial_stretch: Include axial stiffness.
+    """
+
+    #: Continuation substeps are at most this long in d (times h) and in load (q_hat).
+    STEP_OVER_H = MAX_STEP_OVER_H
+    #: Seeds kept per (piece, sign), the most recent.
+    KEEP = 64
+
+    def __init__(self, params: MechanismParams, *, axial_stretch: bool):
+        self.params, self.axial_stretch = params, axial_stretch
+        lo, hi = _table_range(params, axial_stretch)
+        changes = branch_changes(params, axial_stretch=axial_stretch)
+        self.edges = sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
+        self._rho = params.axial_compliance if axial_stretch else 0.0
+        self._unit = load_unit_n_per_m(params)
+        self._seeds: dict[tuple[int, float], list] = {}
+
+    def piece(self, d: float) -> int:
+        """Index of the smooth piece holding ``d`` (a corner belongs to the piece below it)."""
+        return min(max(bisect.bisect_left(self.edges, d) - 1, 0), len(self.edges) - 2)
+
+    def solve(self, d: float, q: float) -> loaded_link.LoadedLinkSolution:
+        """The solution at displacement ``d`` (m) under ``q`` (N/m, nonzero) on each link.
+
+        Raises:
+            NoSolutionError: The continuation is lost (the link snaps through) or ends on an
+                unstable shape; the message names the displacement and the load.
+        """
+        q_hat = q / self._unit
+        key = (self.piece(d), math.copysign(1.0, q_hat))
+        seeds = self._seeds.setdefault(key, [])
+        if not seeds:
+            a, b = self.edges[key[0]], self.edges[key[0] + 1]
+            middle = 0.5 * (a + b)
+            start = loaded_columns(np.array([middle]), self.params, [q], axial_stretch=self.axial_stretch)[0][
+                0
+            ]
+            seeds.append((middle, q_hat, start))
+        h, scale = self.params.bias_m, 10.0 / self._unit
+        d0, q0, sol = min(seeds, key=lambda k: abs(k[0] - d) / h + abs(k[1] - q_hat) / scale)
+        sol = self._walk(sol, d0, d0, q0, q_hat)  # in load at the seed's d, then along d
+        sol = self._walk(sol, d0, d, q_hat, q_hat)
+        margin = loaded_link.stability_margin(sol)
+        if margin <= beam.STABILITY_TOLERANCE:
+            raise NoSolutionError(
+                f"at displacement={d!r} m under line_load_n_per_m={q!r}: the continued link shape is "
+                f"unstable (margin {margin:.3g}): the link snaps through there"
+            )
+        seeds.append((d, q_hat, sol))
+        del seeds[: -self.KEEP]
+        return sol
+
+    def _walk(self, sol, d_from: float, d_to: float, q_from: float, q_to: float):
+        """Natural continuation on the straight line from (d_from, q_from) to (d_to, q_to),
+        in substeps halved where Newton's method does not converge."""
+        if d_from == d_to and q_from == q_to:
+            return sol
+        h = self.params.bias_m
+        n = max(1, math.ceil(max(abs(d_to - d_from) / (self.STEP_OVER_H * h), abs(q_to - q_from) / 40.0)))
+        done = 0.0
+        while done < 1.0:
+            step = 1.0 / n
+            t = min(1.0, done + step)
+            x, y = _target(d_from + t * (d_to - d_from), self.params)
+            trial = loaded_link.solve(x, y, q_from + t * (q_to - q_from), sol, rho=self._rho)
+            if trial is None:
+                n *= 2
+                if n > 4096:
+                    raise NoSolutionError(
+                        f"at displacement={d_from + done * (d_to - d_from)!r} m under line_load_n_per_m="
+                        f"{(q_from + done * (q_to - q_from)) * self._unit!r}: the loaded link folds (snaps "
+                        "through): no equilibrium continues its shape"
+                    )
+                continue
+            sol, done = trial, t
+        return sol
+
+
 def loaded_path(
     displacement, params: MechanismParams, line_load_n_per_m: float, *, axial_stretch: bool = False
 ):
     """:class:`LoadedPath` at ``displacement`` (m) under ``line_load_n_per_m`` on each link.
 
     The membrane is bonded along the links, so the sectors' tension difference loads each
-    link normal to itself, a follower load (positive toward +d). Each point is continued in
-    load from the unloaded followed shape (:mod:`bistable_robot.loaded_link`); of the C
-    shape's two mirror images the one bulging with the load is taken (the lower potential).
+    link normal to itself, a follower load (positive toward +d). The stable shape is followed
+    by :class:`LoadedFollower` (:mod:`bistable_robot.loaded_link` solves each point); of the
+    C shape's two mirror images the one bulging with the load is taken (the lower potential).
     """
     d = require_finite_array("displacement", displacement).ravel()
     load = require_finite("line_load_n_per_m", line_load_n_per_m)
-    sols = [column[0] for column in loaded_columns(d, params, [load], axial_stretch=axial_stretch)]
+    _check_displacements(d, params, axial_stretch)
+    if not axial_stretch and np.any(d == 0.0):
+        loaded_columns(d, params, [load], axial_stretch=False)  # raises, saying why
+    follower = LoadedFollower(params, axial_stretch=axial_stretch)
+    sols = [follower.solve(value, load) for value in d.tolist()]
     unit_e = params.bending_stiffness_n_m2 / params.link_length_m
     # The load works on the link only, not on its chord: the area between link and chord
     # (LoadedLinkSolution.potential) counts the strip the chord sweeps as the guided end moves

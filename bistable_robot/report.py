@@ -285,7 +285,14 @@ def _actuator_numbers(actuator: bidea.BiDEA) -> dict:
         "max_force_4kv_n": force,
         "max_force_at_m": where,
         "voltage_off_rest_m": rest,
-        "snap_through_voltage_v": _snap_voltage_or_reason(actuator),
+        "snap_through_voltage_v": (snap := _snap_voltage_or_reason(actuator)),
+        # A snap is a jump of the stroke at that voltage; with the membrane on the links the
+        # stroke can pass the centre continuously instead (no fold): the two sides tell which.
+        "stroke_either_side_of_it_m": (
+            [bidea.step_stroke(actuator, snap * (1 + k * 1e-3)) for k in (-1, 1)]
+            if isinstance(snap, float)
+            else None
+        ),
         "stroke_vs_voltage_m": {f"{v:g}": _stroke_or_reason(actuator, v) for v in STROKE_CURVE_VOLTAGES_V},
     }
 

@@ -41,7 +41,14 @@ def main() -> None:
             f"{name:24s} stroke {numbers['stroke_4kv_m'] * 1e3:.2f} mm  "
             f"max force {numbers['max_force_4kv_n'] * 1e3:.0f} mN"
             f"  voltage-off rest {numbers['voltage_off_rest_m'] * 1e3:.3f} mm"
-            f"  snap-through at {numbers['snap_through_voltage_v']} V"
+            f"  passes the centre at {numbers['snap_through_voltage_v']} V"
+            + (
+                ""
+                if numbers["stroke_either_side_of_it_m"] is None
+                else " (stroke {:.2f} -> {:.2f} mm across it)".format(
+                    *(1e3 * s for s in numbers["stroke_either_side_of_it_m"])
+                )
+            )
         )
 
 

@@ -3,6 +3,7 @@
 import dataclasses
 import tomllib
 
+import numpy as np
 import pytest
 
 from bistable_robot.design import RobotDesign, calibrated_design, load_design
@@ -71,3 +72,11 @@ def test_bad_design_files_name_the_file(tmp_path, text, message):
     with pytest.raises(ValueError, match=message) as error:
         load_design(path)
     assert "bad.toml" in str(error.value) and "\n" not in str(error.value)
+
+
+def test_numpy_floats_from_a_fit_become_plain_floats_and_valid_toml():
+    # A fit hands back numpy floats; numpy 2 prints them as np.float64(...), which is no TOML.
+    design = RobotDesign().replace({"pads.ea_force_at_reference_n": np.float64(1.2248085368138242)})
+    assert type(design.pads.ea_force_at_reference_n) is float
+    assert "np.float64" not in design.to_toml()
+    assert RobotDesign.from_dict(tomllib.loads(design.to_toml())) == design

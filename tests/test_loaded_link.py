@@ -225,3 +225,41 @@ def test_table_is_kept_on_disk_read_back_and_rebuilt_when_damaged(tmp_path, monk
     assert not np.array_equal(other.force(d, q), first.force(d, q))
     monkeypatch.setenv(loaded_lookup.CACHE_ENV, "off")
     assert loaded_lookup.cache_folder() is None
+
+
+def test_the_stored_loaded_links_design_loads_and_puts_the_membrane_on_the_links():
+    # docs/loaded_links/design.toml (scripts/loaded_links_report.py): what users run with --design.
+    from pathlib import Path
+
+    from bistable_robot import load_design
+
+    design = load_design(Path(__file__).parents[1] / "docs" / "loaded_links" / "design.toml")
+    assert design.assembly.membrane_on_links
+    assert 0.2e-3 < design.mechanism.link_width_m < 0.6e-3
+
+
+def test_past_a_corner_a_small_load_is_followed_on_the_image_that_bulges_with_it():
+    # 0.6 mm links buckle into C at d = 0.06 h; 0.15 mm past it, at 0.035 N/m, a continuation
+    # through the corner stayed on the image bulging against the load, which folded within
+    # 0.1 mm (the table build failed there); the follower starts from the piece's middle.
+    params = MechanismParams(bias_m=4e-3, link_width_m=0.6e-3)
+    follower = mechanism.LoadedFollower(params, axial_stretch=True)
+    for q in (-0.035, 0.035):
+        sol = follower.solve(0.4e-3, q)
+        assert sol.area * q > 0.0
+        assert loaded_link.stability_margin(sol) > 0.0
+    LoadedMechanismLookup.build(params, (-45.0, 45.0))  # builds: no fold anywhere
+
+
+def test_a_continuation_that_folds_says_where():
+    d = 1.0 * SOFT.bias_m
+    sol = mechanism._from_samples(np.array([d]), SOFT, True).solutions[0]
+    against = sol if loaded_link._c_area_sign(sol) < 0 else loaded_link._mirror(sol)
+    x, y = mechanism._target(d, SOFT)
+    start = loaded_link.solve(
+        x, y, 0.0, loaded_link.guess_from_elliptic(against, SOFT.axial_compliance), rho=SOFT.axial_compliance
+    )
+    follower = mechanism.LoadedFollower(SOFT, axial_stretch=True)
+    q_hat = 13.8 / mechanism.load_unit_n_per_m(SOFT)
+    with pytest.raises(NoSolutionError, match=r"displacement=.* m under line_load_n_per_m=.*folds"):
+        follower._walk(start, d, d, 0.0, q_hat)
