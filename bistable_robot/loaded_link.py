@@ -3,8 +3,8 @@
 The membrane is bonded along each link as well as to the shuttle, so where the two sectors'
 tensions differ the link carries a distributed load normal to itself: a follower load, like a
 pressure, of ``q`` N per metre of link. With it the link has no elliptic-integral solution;
-this module solves it with :func:`scipy.integrate.solve_bvp`, continued in ``q`` from the
-unloaded elliptic solution of :mod:`bistable_robot.beam`.
+this module solves it by spectral collocation and Newton's method (:func:`solve`), continued
+in ``q`` from the unloaded elliptic solution of :mod:`bistable_robot.beam`.
 
 Units and frame as :mod:`bistable_robot.beam`: lengths in ``L``, forces in ``EI/L**2``, the load
 as ``q_hat = q L**3/EI``, energies in ``EI/L``. Fixed end at the origin, guided end at
@@ -246,8 +246,9 @@ def solve(x_b: float, y_b: float, load: float, guess, *, rho: float = 0.0) -> Lo
 
     Spectral collocation (``theta`` a polynomial of degree :data:`NODES`) with an analytic
     Jacobian, written here rather than taken from :func:`scipy.integrate.solve_bvp`: that
-    solved the same equations to forces 1e-7 apart some 20 times slower, which a table of a
-    few thousand solves per design cannot afford (tests compare the two).
+    solved the same equations to forces 1e-7 apart some 10 to 30 times slower (10-30 ms a
+    solve against about 1 ms), which a table of a few thousand solves per design cannot
+    afford; the tests hold it against an independent solve_bvp rod.
 
     Args:
         x_b: Guided-end x, ``L``.

@@ -105,25 +105,6 @@ class DirectLoadedLinks:
         return mechanism._force_n(self._follower.solve(float(d), float(q)), self.params)
 
 
-def _chebyshev(a: float, b: float, n: int) -> np.ndarray:
-    return 0.5 * (a + b) - 0.5 * (b - a) * np.cos(np.linspace(0.0, np.pi, n))
-
-
-def _d_nodes(params: MechanismParams, points: int) -> list[np.ndarray]:
-    """Chebyshev nodes per smooth piece of the unloaded path (as MechanismLookup's), m."""
-    lo, hi = mechanism._table_range(params, True)
-    changes = mechanism.branch_changes(params, axial_stretch=True)
-    edges = sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
-    inset = 1e-9 * params.bias_m
-    nodes = []
-    for a, b in itertools.pairwise(edges):
-        x = _chebyshev(a, b, max(8, round(points * (b - a) / (hi - lo))))
-        x[0] = a if a in (0.0, lo) else a + inset
-        x[-1] = b if b in (0.0, hi) else b - inset
-        nodes.append(x)
-    return nodes
-
-
 def _forces(params: MechanismParams, d: np.ndarray, loads: np.ndarray) -> np.ndarray:
     """``F_M`` (N) at displacements ``d`` (m) under each of ``loads`` (N/m), shape
     (len(d), len(loads)), by :class:`bistable_robot.mechanism.LoadedFollower`: each piece's
@@ -267,13 +248,16 @@ def _build(params: MechanismParams, low: float, high: float, points: int, load_p
 
 def _build_table(params: MechanismParams, low: float, high: float, points: int, load_points: int):
     """The bicubic pieces over (d, sigma) and the largest error at the checked centres."""
-    d_pieces = _d_nodes(params, points)
+    d_pieces = mechanism.lookup_nodes(params, points, axial_stretch=True)
     d = np.concatenate(d_pieces)
     piece = np.concatenate([np.full(x.size, k) for k, x in enumerate(d_pieces)])
     # Nodes in sigma = cbrt(q): near a corner of the unloaded path the load rounds it off
     # like an imperfect pitchfork, F - F0 ~ q**(1/3), linear in sigma; a force linear in q
     # is a cubic in sigma, which the splines hold exactly.
-    q_pieces = [_chebyshev(math.cbrt(low), 0.0, load_points), _chebyshev(0.0, math.cbrt(high), load_points)]
+    q_pieces = [
+        mechanism.chebyshev_nodes(math.cbrt(low), 0.0, load_points),
+        mechanism.chebyshev_nodes(0.0, math.cbrt(high), load_points),
+    ]
     q_pieces[0][-1] = q_pieces[1][0] = 0.0
     sigma = np.concatenate([q_pieces[0][:-1], q_pieces[1]])
     values = _forces(params, d, sigma**3)

@@ -484,9 +484,7 @@ class LoadedFollower:
 
     def __init__(self, params: MechanismParams, *, axial_stretch: bool):
         self.params, self.axial_stretch = params, axial_stretch
-        lo, hi = _table_range(params, axial_stretch)
-        changes = branch_changes(params, axial_stretch=axial_stretch)
-        self.edges = sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
+        self.edges = piece_edges(params, axial_stretch=axial_stretch)
         self._rho = params.axial_compliance if axial_stretch else 0.0
         self._unit = load_unit_n_per_m(params)
         self._seeds: dict[tuple[int, float], list] = {}
@@ -942,24 +940,42 @@ class MechanismLookup:
         return value
 
 
+def chebyshev_nodes(a: float, b: float, n: int) -> np.ndarray:
+    """``n`` Chebyshev-Lobatto nodes on ``[a, b]``, ascending, ends included."""
+    return 0.5 * (a + b) - 0.5 * (b - a) * np.cos(np.linspace(0.0, np.pi, n))
+
+
+def piece_edges(params: MechanismParams, *, axial_stretch: bool) -> list[float]:
+    """The table range's ends and the branch changes inside it (m): the followed path is
+    smooth between consecutive edges (:func:`branch_changes`)."""
+    lo, hi = _table_range(params, axial_stretch)
+    changes = branch_changes(params, axial_stretch=axial_stretch)
+    return sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
+
+
+def lookup_nodes(params: MechanismParams, points: int, *, axial_stretch: bool) -> list[np.ndarray]:
+    """Chebyshev nodes (m) of each smooth piece, ``points`` shared among them by length (at
+    least 8 a piece): exactly on the range's ends and on d = 0 (continuous there), 1e-9 h
+    inside the corners, so that no node sits on one."""
+    edges = piece_edges(params, axial_stretch=axial_stretch)
+    lo, hi = edges[0], edges[-1]
+    inset = 1e-9 * params.bias_m
+    nodes = []
+    for a, b in itertools.pairwise(edges):
+        x = chebyshev_nodes(a, b, max(8, round(points * (b - a) / (hi - lo))))
+        x[0] = a if a in (0.0, lo) else a + inset
+        x[-1] = b if b in (0.0, hi) else b - inset
+        nodes.append(x)
+    return nodes
+
+
 @functools.lru_cache(maxsize=16)
 def _build_lookup(
     params: MechanismParams, points: int, axial_stretch: bool, interpolation: str = "cubic"
 ) -> MechanismLookup:
     start = time.perf_counter()
-    lo, hi = _table_range(params, axial_stretch)
-    changes = branch_changes(params, axial_stretch=axial_stretch)
-    edges = sorted({lo, hi, *(c for c, _, _ in changes if lo < c < hi)})
-    inset = 1e-9 * params.bias_m  # nodes stay this far inside each piece: never on a corner
-    nodes, exact = [], {0.0: params.buckling_limit_force_n if not axial_stretch else 0.0}
-    for a, b in itertools.pairwise(edges):
-        x = 0.5 * (a + b) - 0.5 * (b - a) * np.cos(
-            np.linspace(0.0, np.pi, max(8, round(points * (b - a) / (hi - lo))))
-        )
-        # Exactly on the range ends and on d = 0 (continuous there), inset at the corners.
-        x[0] = a if a in (0.0, lo) else a + inset
-        x[-1] = b if b in (0.0, hi) else b - inset
-        nodes.append(x)
+    nodes = lookup_nodes(params, points, axial_stretch=axial_stretch)
+    exact = {0.0: params.buckling_limit_force_n if not axial_stretch else 0.0}
     mids = [0.5 * (x[1:] + x[:-1]) for x in nodes]
     every = np.concatenate([*nodes, *mids])
     solve = every[every != 0.0]
@@ -979,4 +995,5 @@ def _build_lookup(
         breaks.append(spline.x[:-1])
         coefs.append(spline.c)
     pieces = PPoly(np.concatenate(coefs, axis=1), np.concatenate([*breaks, [nodes[-1][-1]]]))
+    changes = branch_changes(params, axial_stretch=axial_stretch)  # cached: the nodes' own
     return MechanismLookup(params, axial_stretch, pieces, error, changes, time.perf_counter() - start)
