@@ -357,37 +357,64 @@ def _c_area_sign(sol: beam.LinkSolution) -> float:
     )
 
 
-def continue_in_load(guess, x_b: float, y_b: float, loads, *, rho: float = 0.0) -> list[LoadedLinkSolution]:
-    """Natural continuation from zero load through ``loads`` (``q_hat``, one sign, |q| rising).
-
-    Steps of at most :data:`MAX_LOAD_STEP`, halved where the collocation fails. Every
-    returned solution is checked for stability.
+def walk(
+    sol: LoadedLinkSolution,
+    x_b: float,
+    y_b: float,
+    load: float,
+    *,
+    max_end_step: float = math.inf,
+    max_load_step: float = MAX_LOAD_STEP,
+) -> LoadedLinkSolution:
+    """Natural continuation from ``sol`` along the straight line to the guided end ``(x_b, y_b)``
+    (``L``) under ``load`` (``q_hat``), in equal substeps of at most ``max_end_step`` (in ``L``)
+    and ``max_load_step``, their number doubled where Newton's method does not converge.
 
     Raises:
-        NoSolutionError: Where the branch folds (no converged step down to 1e-3 of a step,
-            the link snapping through) or its stability margin falls below
-            :data:`bistable_robot.beam.STABILITY_TOLERANCE`; the message names the load.
+        NoSolutionError: No converged substep at 4096 substeps: the shape folds (the link
+            snaps through); the message says how far along it got.
+    """
+    start = np.array([sol.x, sol.y, sol.load])
+    end = np.array([x_b, y_b, load])
+    if np.array_equal(start, end):
+        return sol
+    n = max(
+        1, math.ceil(max(math.hypot(*(end - start)[:2]) / max_end_step, abs(load - sol.load) / max_load_step))
+    )
+    done = 0.0
+    while done < 1.0:
+        t = min(1.0, done + 1.0 / n)
+        x, y, q = start + t * (end - start)
+        trial = solve(x, y, q, sol, rho=sol.rho)
+        if trial is None:
+            n *= 2
+            if n > 4096:
+                x, y, q = start + done * (end - start)
+                raise NoSolutionError(
+                    f"the loaded link folds (snaps through) at ({x:.6g}, {y:.6g}) L, q_hat={q:.6g}: "
+                    f"no equilibrium continues its shape toward ({x_b:.6g}, {y_b:.6g}) L, q_hat={load:.6g}"
+                )
+            continue
+        sol, done = trial, t
+    return sol
+
+
+def continue_in_load(guess, x_b: float, y_b: float, loads, *, rho: float = 0.0) -> list[LoadedLinkSolution]:
+    """Natural continuation from zero load through ``loads`` (``q_hat``, one sign, |q| rising),
+    by :func:`walk`. Every returned solution is checked for stability.
+
+    Raises:
+        NoSolutionError: Where the branch folds (the link snapping through) or its stability
+            margin falls below :data:`bistable_robot.beam.STABILITY_TOLERANCE`.
     """
     current = solve(x_b, y_b, 0.0, guess, rho=rho)
     if current is None:
         raise NoSolutionError(
             f"the unloaded link at ({x_b:.6g}, {y_b:.6g}) L did not converge from its elliptic shape"
         )
-    out, reached = [], 0.0
+    out = []
     for target in loads:
-        step = min(MAX_LOAD_STEP, abs(target - reached))
-        while reached != target:
-            trial_load = target if abs(target - reached) <= step else reached + math.copysign(step, target)
-            trial = solve(x_b, y_b, trial_load, current, rho=rho)
-            if trial is None:
-                step *= 0.5
-                if step < 1e-3 * MAX_LOAD_STEP:
-                    raise NoSolutionError(
-                        f"the loaded link at ({x_b:.6g}, {y_b:.6g}) L folds (snaps through) near "
-                        f"q_hat={reached:.6g}: no equilibrium continues to q_hat={target:.6g}"
-                    )
-                continue
-            current, reached = trial, trial_load
+        current = walk(current, x_b, y_b, target)
         margin = stability_margin(current)
         if margin <= beam.STABILITY_TOLERANCE:
             raise NoSolutionError(

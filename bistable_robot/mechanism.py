@@ -477,7 +477,7 @@ class LoadedFollower:
         axial_stretch: Include axial stiffness.
     """
 
-    #: Continuation substeps are at most this long in d (times h) and in load (q_hat).
+    #: Continuation substeps along d are at most this long (times h).
     STEP_OVER_H = MAX_STEP_OVER_H
     #: Seeds kept per (piece, sign), the most recent.
     KEEP = 64
@@ -511,9 +511,14 @@ class LoadedFollower:
             ]
             seeds.append((middle, q_hat, start))
         h, scale = self.params.bias_m, 10.0 / self._unit
-        d0, q0, sol = min(seeds, key=lambda k: abs(k[0] - d) / h + abs(k[1] - q_hat) / scale)
-        sol = self._walk(sol, d0, d0, q0, q_hat)  # in load at the seed's d, then along d
-        sol = self._walk(sol, d0, d, q_hat, q_hat)
+        _, _, sol = min(seeds, key=lambda k: abs(k[0] - d) / h + abs(k[1] - q_hat) / scale)
+        x, y = _target(d, self.params)
+        step = self.STEP_OVER_H * self.params.bias_m / self.params.link_length_m
+        try:
+            sol = loaded_link.walk(sol, sol.x, sol.y, q_hat)  # in load at the seed's d, then along d
+            sol = loaded_link.walk(sol, x, y, q_hat, max_end_step=step)
+        except NoSolutionError as error:
+            raise NoSolutionError(f"at displacement={d!r} m under line_load_n_per_m={q!r}: {error}") from None
         margin = loaded_link.stability_margin(sol)
         if margin <= beam.STABILITY_TOLERANCE:
             raise NoSolutionError(
@@ -522,31 +527,6 @@ class LoadedFollower:
             )
         seeds.append((d, q_hat, sol))
         del seeds[: -self.KEEP]
-        return sol
-
-    def _walk(self, sol, d_from: float, d_to: float, q_from: float, q_to: float):
-        """Natural continuation on the straight line from (d_from, q_from) to (d_to, q_to),
-        in substeps halved where Newton's method does not converge."""
-        if d_from == d_to and q_from == q_to:
-            return sol
-        h = self.params.bias_m
-        n = max(1, math.ceil(max(abs(d_to - d_from) / (self.STEP_OVER_H * h), abs(q_to - q_from) / 40.0)))
-        done = 0.0
-        while done < 1.0:
-            step = 1.0 / n
-            t = min(1.0, done + step)
-            x, y = _target(d_from + t * (d_to - d_from), self.params)
-            trial = loaded_link.solve(x, y, q_from + t * (q_to - q_from), sol, rho=self._rho)
-            if trial is None:
-                n *= 2
-                if n > 4096:
-                    raise NoSolutionError(
-                        f"at displacement={d_from + done * (d_to - d_from)!r} m under line_load_n_per_m="
-                        f"{(q_from + done * (q_to - q_from)) * self._unit!r}: the loaded link folds (snaps "
-                        "through): no equilibrium continues its shape"
-                    )
-                continue
-            sol, done = trial, t
         return sol
 
 

@@ -256,10 +256,8 @@ def test_a_continuation_that_folds_says_where():
     sol = mechanism._from_samples(np.array([d]), SOFT, True).solutions[0]
     against = sol if loaded_link._c_area_sign(sol) < 0 else loaded_link._mirror(sol)
     x, y = mechanism._target(d, SOFT)
-    start = loaded_link.solve(
-        x, y, 0.0, loaded_link.guess_from_elliptic(against, SOFT.axial_compliance), rho=SOFT.axial_compliance
-    )
-    follower = mechanism.LoadedFollower(SOFT, axial_stretch=True)
+    rho = SOFT.axial_compliance
+    start = loaded_link.solve(x, y, 0.0, loaded_link.guess_from_elliptic(against, rho), rho=rho)
     q_hat = 13.8 / mechanism.load_unit_n_per_m(SOFT)
-    with pytest.raises(NoSolutionError, match=r"displacement=.* m under line_load_n_per_m=.*folds"):
-        follower._walk(start, d, d, 0.0, q_hat)
+    with pytest.raises(NoSolutionError, match=r"folds \(snaps through\) at .* q_hat=.*: no equilibrium"):
+        loaded_link.walk(start, x, y, q_hat)
