@@ -261,3 +261,16 @@ def test_a_continuation_that_folds_says_where():
     q_hat = 13.8 / mechanism.load_unit_n_per_m(SOFT)
     with pytest.raises(NoSolutionError, match=r"folds \(snaps through\) at .* q_hat=.*: no equilibrium"):
         loaded_link.walk(start, x, y, q_hat)
+
+
+def test_a_load_outside_the_table_stops_the_run_and_says_so():
+    from bistable_robot.errors import SimulationError
+    from bistable_robot.gait import Voltages
+    from bistable_robot.simulator import Simulator
+
+    with Simulator("bench-actuator", membrane_on_links=True) as sim:
+        sim._q_low, sim._q_high = -1.0, 1.0  # as if the table ended at 1 N/m: 4 kV puts -6.9 on the links
+        with pytest.raises(
+            SimulationError, match=r"t=0 s: the membrane's line load on the links, -6\.\d+ N/m, left"
+        ):
+            sim.step(Voltages(0.0, 4000.0, 0.0, 0.0))
