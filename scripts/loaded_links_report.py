@@ -22,6 +22,8 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import numpy as np
+
 from bistable_robot import bidea, validation
 from bistable_robot.atomic import atomic_write
 from bistable_robot.bench import PAPER_BENCH
@@ -51,17 +53,33 @@ def _figures():
     return module
 
 
+#: Link widths (m) scanned for the stroke closest to a paper stroke that no width meets.
+CLOSEST_SCAN_M = np.linspace(0.1e-3, 0.6e-3, 51)
+
+
+def _closest_width(design: RobotDesign, bias: float, stroke: float) -> tuple[float, float]:
+    """The scanned link width whose 4 kV stroke comes closest to ``stroke`` (m), and that stroke."""
+    strokes = []
+    for width in CLOSEST_SCAN_M:
+        device = design.replace({"mechanism.bias_m": bias, "mechanism.link_width_m": float(width)}).bidea()
+        strokes.append(bidea.step_stroke(device, 4000.0))
+    best = int(np.argmin(np.abs(np.array(strokes) - stroke)))
+    return float(CLOSEST_SCAN_M[best]), strokes[best]
+
+
 def _stroke_accounting(design: RobotDesign) -> dict:
-    """For each paper stroke: the link width that gives it, and the strokes and the largest
-    held force of both devices at that width (quasi-static, membrane relaxed)."""
+    """For each paper stroke: the link width that gives it (or, where none does, the scanned
+    width that comes closest), and the strokes and the largest held force of both devices at
+    that width (quasi-static, membrane relaxed)."""
     out = {}
     for name, (bias, stroke) in STROKES.items():
         actuator = design.replace({"mechanism.bias_m": bias}).bidea()
+        entry = {"paper_stroke_m": stroke}
         try:
             width = _link_width_root(actuator, 4000.0, stroke)
         except ValueError as error:
-            out[name] = {"paper_stroke_m": stroke, "link_width_m": None, "why": str(error)}
-            continue
+            width, closest = _closest_width(design, bias, stroke)
+            entry |= {"why": str(error), "closest_stroke_m": closest}
         at_width = {}
         for other, (h, _) in STROKES.items():
             device = design.replace({"mechanism.bias_m": h, "mechanism.link_width_m": width}).bidea()
@@ -71,7 +89,7 @@ def _stroke_accounting(design: RobotDesign) -> dict:
                 "max_force_n": force,
                 "max_force_at_m": where,
             }
-        out[name] = {"paper_stroke_m": stroke, "link_width_m": width, "at_this_width": at_width}
+        out[name] = entry | {"link_width_m": width, "at_this_width": at_width}
     return out
 
 
@@ -124,20 +142,16 @@ def _summary(record: dict) -> str:
         "|---|---|---|---|---|",
     ]
     for name, entry in record["stroke_accounting"].items():
-        if entry["link_width_m"] is None:
-            lines.append(
-                f"| h = {name[1:]} mm | {entry['paper_stroke_m'] * 1e3:.2f} mm | none | {entry['why']} | |"
-            )
-            continue
+        width = f"{entry['link_width_m'] * 1e3:.3f} mm"
+        if "closest_stroke_m" in entry:  # no width meets it: the closest scanned one
+            width = f"none; closest {entry['closest_stroke_m'] * 1e3:.2f} mm at {width}"
         cells = [
             f"{v['stroke_m'] * 1e3:.2f} mm, {v['max_force_n'] * 1e3:.0f} mN "
             f"at {v['max_force_at_m'] * 1e3:.2f} mm"
             for v in entry["at_this_width"].values()
         ]
-        lines.append(
-            f"| h = {name[1:]} mm | {entry['paper_stroke_m'] * 1e3:.2f} mm | "
-            f"{entry['link_width_m'] * 1e3:.3f} mm | {cells[0]} | {cells[1]} |"
-        )
+        paper = f"{entry['paper_stroke_m'] * 1e3:.2f} mm"
+        lines.append(f"| h = {name[1:]} mm | {paper} | {width} | {cells[0]} | {cells[1]} |")
     crawl = record["crawl_horizontal_paper_1hz"]
     if crawl.get("fell"):
         ending = f"it fell at {crawl['fell_at_s']:.3f} s: {crawl['fell_reason']}"
