@@ -421,6 +421,17 @@ def load_unit_n_per_m(params: MechanismParams) -> float:
     return params.bending_stiffness_n_m2 / params.link_length_m**3
 
 
+def _check_loadable(d: np.ndarray, params: MechanismParams, axial_stretch: bool) -> None:
+    """Displacements (m) a loaded link can take: in the domain, and not the as-cut state of an
+    inextensible link (chord L: it cannot bend under a load)."""
+    _check_displacements(d, params, axial_stretch)
+    if not axial_stretch and np.any(d == 0.0):
+        raise NoSolutionError(
+            "displacement=0.0 m with a line load and inextensible links: the straight as-cut link "
+            "has chord L and cannot bend under the load; use axial_stretch=True or d > 0"
+        )
+
+
 def loaded_columns(d, params: MechanismParams, loads_n_per_m, *, axial_stretch: bool) -> list[list]:
     """Loaded link solutions at each displacement ``d`` (m) for each load (N/m, one sign,
     |q| rising), continued in load from the unloaded followed solution at that ``d``.
@@ -434,15 +445,10 @@ def loaded_columns(d, params: MechanismParams, loads_n_per_m, *, axial_stretch: 
             through before the largest load (the message names where).
     """
     d = np.asarray(d, float)
-    _check_displacements(d, params, axial_stretch)
+    _check_loadable(d, params, axial_stretch)
     loads = [q / load_unit_n_per_m(params) for q in loads_n_per_m]
     if not loads:
         return [[] for _ in d]
-    if not axial_stretch and np.any(d == 0.0):
-        raise NoSolutionError(
-            "displacement=0.0 m with a line load and inextensible links: the straight as-cut link "
-            "has chord L and cannot bend under the load; use axial_stretch=True or d > 0"
-        )
     sign = math.copysign(1.0, loads[-1])
     rho = params.axial_compliance if axial_stretch else 0.0
     unloaded = _from_samples(d, params, axial_stretch).solutions
@@ -542,9 +548,7 @@ def loaded_path(
     """
     d = require_finite_array("displacement", displacement).ravel()
     load = require_finite("line_load_n_per_m", line_load_n_per_m)
-    _check_displacements(d, params, axial_stretch)
-    if not axial_stretch and np.any(d == 0.0):
-        loaded_columns(d, params, [load], axial_stretch=False)  # raises, saying why
+    _check_loadable(d, params, axial_stretch)
     follower = LoadedFollower(params, axial_stretch=axial_stretch)
     sols = [follower.solve(value, load) for value in d.tolist()]
     unit_e = params.bending_stiffness_n_m2 / params.link_length_m

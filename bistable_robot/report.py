@@ -63,7 +63,7 @@ SENSITIVITIES = {
 """Changes of the assembly whose numbers :func:`bidea_predictions` reports beside the model's."""
 
 HELD_DISPLACEMENTS_M = tuple(np.round(np.arange(0.0, 4.01e-3, 0.5e-3), 6))
-"""Load-cell positions (m) of the Fig. 6c curves (the validation bench's)."""
+"""Load-cell positions (m) of the Fig. 6c curves, here and on the validation bench."""
 
 
 def fig6c_readings() -> dict:

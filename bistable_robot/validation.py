@@ -32,6 +32,7 @@ from bistable_robot.bench import PAD_VOLTAGE_V
 from bistable_robot.calibration import DATA
 from bistable_robot.design import calibrated_design
 from bistable_robot.paper import number
+from bistable_robot.report import HELD_DISPLACEMENTS_M
 
 CALIBRATION_TOLERANCE = 0.03
 """Largest relative error (-) of a calibration row that passes."""
@@ -42,7 +43,6 @@ model over-predicts its mechanism, Fig. 4b) is of this order."""
 DEAS = {"idea": None, "h4": 4e-3, "h4.5": 4.5e-3}
 """The three actuators of Fig. 6: I-DEA (no links) and the Bi-DEAs with h = 4 and 4.5 mm."""
 STEP_VOLTAGES_V = (1000.0, 2000.0, 3000.0, 4000.0)
-HELD_DISPLACEMENTS_M = tuple(np.round(np.arange(0.0, 4.01e-3, 0.5e-3), 6))
 WAVE_FREQUENCIES_HZ = (0.1, 0.5, 1.0, 2.0)
 CRAWL_FREQUENCIES_HZ = (0.1, 0.5, 1.0, 2.0)
 GAP_FREQUENCY_HZ, GAP_CYCLES = 0.625, 46
