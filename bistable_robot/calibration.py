@@ -194,13 +194,18 @@ def _linear_fit(coefficients: np.ndarray, measured: np.ndarray, offset: np.ndarr
     return float(x)
 
 
+def _paper_rows(test: str) -> list[BenchRow]:
+    """The rows of :data:`~bistable_robot.bench.PAPER_BENCH` of bench test ``test``."""
+    return [row for row in PAPER_BENCH if row.test == test]
+
+
 def fit_electrode_width(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
     """Effective electrode width (m) that gives the I-DEA blocked force datum at 4 kV.
 
     The blocked force is proportional to the width, so one evaluation scales it exactly.
     """
     design = RobotDesign(membrane=material, actuator=geometry)
-    return _fit_electrode_width(design, PAPER_BENCH[:1])
+    return _fit_electrode_width(design, _paper_rows("actuator_force"))
 
 
 def _fit_electrode_width(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
@@ -240,7 +245,7 @@ def _modulus_root(design: RobotDesign, row: BenchRow) -> float:
 def fit_shear_modulus_a(material: Elastomer, geometry: DEAGeometry = IDEA_GEOMETRY) -> float:
     """Network-A shear modulus (Pa) that gives the I-DEA step displacement datum at 4 kV."""
     design = RobotDesign(membrane=material, actuator=geometry)
-    return _modulus_root(design, PAPER_BENCH[1])
+    return _modulus_root(design, _paper_rows("actuator_stroke")[0])
 
 
 def _fit_modulus(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
@@ -269,7 +274,7 @@ def fit_pad(pad_params: pad.PadParams | None = None) -> tuple[float, float]:
     The drag test of Fig. 8 pressed the pad only with its own weight (``N = m g``).
     """
     design = RobotDesign(pads=pad_params or pad.PadParams())
-    changes, _ = _fit_pads(design, PAPER_BENCH[2:4], PRIOR_FRICTION)
+    changes, _ = _fit_pads(design, _paper_rows("pad_force"), PRIOR_FRICTION)
     return changes["pads.ea_force_at_reference_n"], changes["substrates.paper_friction_coefficient"]
 
 
@@ -353,7 +358,7 @@ def fit_link_width(actuator: BiDEA) -> float:
     The stroke jumps where the links become too stiff for the membrane to snap them; the
     root is searched on the snapping side, found by scanning :data:`LINK_WIDTH_SCAN_M`.
     """
-    row = PAPER_BENCH[4]
+    (row,) = _paper_rows("bidea_stroke")
     return _link_width_root(actuator, row.voltage_v, row.displacement_m)
 
 

@@ -102,7 +102,11 @@ class Substrates:
     """Pad-on-substrate Coulomb friction coefficients (-), one per substrate of the scenes."""
 
     paper_friction_coefficient: float = field(
-        default=0.40, metadata=source("placeholder until calibrated (the acrylic prior)")
+        default=0.40,
+        metadata=source(
+            "the acrylic prior, until calibrated: no sourced polyimide-on-paper value (the paper says "
+            "only that paper's is the larger, Sec. III-C)"
+        ),
     )
     acrylic_friction_coefficient: float = field(
         default=0.40, metadata=source("literature prior: polymer film on PMMA, 0.3-0.5")

@@ -15,8 +15,8 @@ in 10-400 ms and release in 101-328 ms). The state is the adhesion level
 
 Calibration: the paper measured the tangential force at 2.5 kV only as a product
 ``mu * (N + F_EA)`` on two substrates (549 mN paper, 490 mN acrylic, Fig. 8). One friction
-coefficient must therefore come from the literature (acrylic, see ``SUBSTRATES``); the EA force
-at 2.5 kV and the paper's friction coefficient are then fitted (``scripts/calibrate.py``).
+coefficient must therefore come from the literature (acrylic, ``design.Substrates``); the EA
+force at 2.5 kV and the paper's friction coefficient are then fitted (``scripts/calibrate.py``).
 """
 
 from __future__ import annotations
@@ -48,25 +48,6 @@ class Substrate:
 
     def __post_init__(self):
         require_in_range("friction_coefficient", self.friction_coefficient, 0.0, 2.0, low_inclusive=False)
-
-
-SUBSTRATES: dict[str, Substrate] = {
-    # Literature prior, not fitted: polymer film on PMMA, dry, typically 0.3-0.5; 0.4 is the
-    # middle of that band (e.g. Kapton HN datasheet film-to-metal kinetic 0.48, PMMA-on-polymer
-    # tribology tables 0.3-0.5). Its only job is to split the measured mu*(N+F_EA) product.
-    "acrylic": Substrate("acrylic", 0.40, "literature prior (polymer film on PMMA, 0.3-0.5)"),
-    # Placeholder until calibrated: scripts/calibrate.py fits it to the 549 mN paper datum
-    # given the EA force that the acrylic datum implies.
-    "paper": Substrate("paper", 0.45, "placeholder; calibrated value in data/calibration.json"),
-}
-
-
-def substrate(name: str) -> Substrate:
-    """Return the substrate called ``name`` or raise ValueError listing the known ones."""
-    try:
-        return SUBSTRATES[name]
-    except KeyError:
-        raise ValueError(f"substrate={name!r} is unknown; allowed: {sorted(SUBSTRATES)}") from None
 
 
 @dataclass(frozen=True)

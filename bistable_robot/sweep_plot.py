@@ -1,6 +1,13 @@
 """The Fig. 11-style figure of a sweep CSV (:mod:`bistable_robot.sweep_store`): speed (mm/s)
 against frequency (Hz), one line per combination of the other parameters, failed points as red
-crosses. It reads the CSV alone, so a sweep still running or killed can be plotted too.
+crosses, and the paper's stated speed of the scene in black (:data:`PAPER_SPEEDS`). It reads the
+CSV alone, so a sweep still running or killed can be plotted too.
+
+Where an interval exists it is drawn as a band: the prediction intervals'
+speeds (``bistable_robot/data/speed_bands.json``, written by ``scripts/trust_report.py``) belong
+to the default design under this code, so a sweep gets its scene's band only if it swept
+nothing but the frequency and every row's ``run_key`` is the default design's (no ``--set`` or
+``--design``), and the bands were made by this code (:func:`~bistable_robot.cases.package_digest`).
 """
 
 from __future__ import annotations
@@ -78,6 +85,13 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
         # x in data, y in axes units: on the bottom edge whatever the speeds' range.
         ax.plot(failed_hz, [0.0] * len(failed_hz), linestyle="", marker="x", color="red", markersize=8,
                 clip_on=False, transform=ax.get_xaxis_transform(), label="failed")  # fmt: skip
+    _paper_speeds(ax, scenarios)
+    if len(scenarios) == 1 and not param_columns(reader.fieldnames or []):
+        band = default_design_band(scenarios[0], rows)
+        if band:
+            x = sorted(band)
+            ax.fill_between(x, [band[f][0] for f in x], [band[f][1] for f in x], color="0.5", alpha=0.2, lw=0,
+                            label="interval of the priors (default design)")  # fmt: skip
     frequencies = [f for x, _ in lines.values() for f in x]
     if log_x is None:
         log_x = bool(frequencies) and max(frequencies) >= 5 * min(frequencies)
@@ -93,10 +107,67 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     ax.set_ylabel("speed (mm/s)")
     ax.set_title(", ".join(scenarios) or "no finished points", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    if lines:
+    if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
     atomic_write(png_path, lambda tmp: figure.savefig(tmp, format="png"))
     return png_path
+
+
+SPEED_BANDS_FILE = "speed_bands.json"
+
+
+def default_design_band(scenario: str, rows: list[dict], source=None) -> dict[float, tuple[float, float]]:
+    """``{frequency Hz: (low, high) mm/s}`` of ``scenario``'s prediction interval if ``rows``
+    (a sweep CSV's, cell text) are all of the default design under this code, else {}.
+    ``source``: the bands file (default the package's :data:`SPEED_BANDS_FILE`)."""
+    import json
+    from importlib import resources
+
+    from bistable_robot.cases import package_digest
+    from bistable_robot.design import calibrated_design
+    from bistable_robot.sweep_store import run_key
+
+    if source is None:
+        source = resources.files("bistable_robot").joinpath("data", SPEED_BANDS_FILE)
+    if not source.is_file():
+        return {}
+    record = json.loads(source.read_text())
+    current = (package_digest(), calibrated_design().digest)
+    if (record["code_sha256"], record["design_sha256"]) != current or scenario not in record["bands"]:
+        return {}
+    for r in rows:
+        if not r.get("cycles") or r.get("run_key") != run_key(
+            scenario, r["frequency_hz"], {}, int(r["cycles"])
+        ):
+            return {}
+    return {float(f): tuple(b) for f, b in record["bands"][scenario].items()}
+
+
+PAPER_SPEEDS = {
+    "horizontal-paper": ("point", "speed_horizontal_paper_1hz", 1.0),
+    "vertical-acrylic": ("line", "speed_vertical_acrylic_max", None),
+}
+"""The paper's stated speeds per scene (Fig. 11 and Sec. IV-C): a point at its frequency, or a
+line where the paper gives no frequency. Other scenes have no stated speed."""
+
+
+def _paper_speeds(ax, scenarios: list[str]) -> None:
+    """Draw the paper's stated speed of each scene in ``scenarios`` (black; see PAPER_SPEEDS)."""
+    from bistable_robot.paper import number
+
+    for scenario in scenarios:
+        if scenario not in PAPER_SPEEDS:
+            continue
+        how, key, frequency = PAPER_SPEEDS[scenario]
+        speed = number(key).in_unit("mm/s")
+        if how == "point":
+            ax.plot(
+                [frequency], [speed], "kx", markersize=8, label=f"paper: {speed:g} mm/s at {frequency:g} Hz"
+            )
+        else:
+            ax.axhline(
+                speed, color="k", ls=":", lw=0.8, label=f"paper: {speed:g} mm/s (largest, no frequency)"
+            )
 
 
 def _label(name: str, text: str) -> str:

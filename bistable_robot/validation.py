@@ -5,12 +5,22 @@ Every number is measured on the MuJoCo model where the paper measured a device (
 from the pad law where the paper's datum is the pad's own drag test (Fig. 8: the contact
 implements ``mu (N + F_EA)`` exactly, tested in ``tests/test_models.py``).
 
-A row's ``kind`` is ``calibration`` if a parameter was fitted to its datum
-(:data:`bistable_robot.calibration.DATA`), ``prediction`` if not, ``trend`` for a qualitative
-claim; the paper's numbers are read from :mod:`bistable_robot.paper`. ``passed``: a
-calibration row within :data:`CALIBRATION_TOLERANCE` of its datum (the fit is quasi-static;
-the bench adds dynamics), a prediction within :data:`PREDICTION_TOLERANCE`, a trend if the
-simulated trend holds. Nothing here is tuned.
+A row's ``kind`` (:data:`KINDS`) says what its outcome is evidence of:
+
+* ``calibration``: a parameter was fitted to its datum (:data:`bistable_robot.calibration.DATA`);
+  meeting it shows the fit worked, nothing more;
+* ``prediction``: a number of the paper no parameter was fitted to;
+* ``trend``: a qualitative claim, decided by the simulation;
+* ``construction``: a claim whose outcome follows from fitted or prior values without the
+  simulation deciding anything (the row says what fixes it, ``decided_by``); never counted as
+  evidence;
+* ``demonstration``: a scene that shows a capability and cannot fail by construction (the
+  row says why, ``decided_by``).
+
+The paper's numbers are read from :mod:`bistable_robot.paper`. ``passed``: a calibration row
+within :data:`CALIBRATION_TOLERANCE` of its datum (the fit is quasi-static; the bench adds
+dynamics), a prediction within :data:`PREDICTION_TOLERANCE`, any other row if its claim holds.
+:func:`summary` counts each kind apart. Nothing here is tuned.
 
 The work is a set of independent runs (:data:`RUNS`), done in parallel by any
 ``concurrent.futures.Executor``; rows are then built from their results.
@@ -79,7 +89,7 @@ def _pad_capacity(surface: str, design=None) -> float:
     return float(pad.tangential_capacity(PAD_VOLTAGE_V, surface, design.pads, weight))
 
 
-def _runs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
+def run_specs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
     """Every independent run for ``design`` (default the calibrated one): key -> (function,
     arguments, keyword arguments)."""
     runs: dict[tuple, tuple[Callable, tuple, dict]] = {}
@@ -111,10 +121,11 @@ def _runs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
     return runs
 
 
-RUNS = _runs()
+RUNS = run_specs()
 
 
-def _call(item: tuple[Callable, tuple, dict]):
+def call_run(item: tuple[Callable, tuple, dict]):
+    """Do one run of :func:`run_specs` (top level, so that a process pool can send it)."""
     function, args, kwargs = item
     return function(*args, **kwargs)
 
@@ -131,12 +142,21 @@ class Row:
     read: Callable[[dict], float | bool]
     scale: float = 1.0
     """``sim`` in the row's unit is ``read(...) * scale``."""
+    decided_by: str = ""
+    """For a ``construction`` or ``demonstration`` row: what fixes its outcome."""
+    demonstration: bool = False
 
     @property
     def kind(self) -> str:
-        if self.paper is None:
-            return "trend"
-        return "calibration" if self.id in CALIBRATION_ROWS else "prediction"
+        if self.paper is not None:
+            return "calibration" if self.id in CALIBRATION_ROWS else "prediction"
+        if self.demonstration:
+            return "demonstration"
+        return "construction" if self.decided_by else "trend"
+
+
+KINDS = ("calibration", "prediction", "trend", "construction", "demonstration")
+"""Every row kind, in the order :func:`summary` counts them (see the module docstring)."""
 
 
 CALIBRATION_ROWS = {
@@ -296,7 +316,8 @@ ROWS = (
         lambda: [("pad", "acrylic")], lambda r: r["pad", "acrylic"], 1e3),
     Row("speed_horizontal_paper_1hz", "crawl speed, horizontal, paper, 1 Hz (Fig. 11)", "mm/s",
         PAPER["speed_horizontal_paper_1hz"],
-        _crawl_needs("horizontal-paper"), lambda r: r["crawl", "horizontal-paper", 1.0]["speed_mm_s"]),
+        lambda: [("crawl", "horizontal-paper", 1.0)],
+        lambda r: r["crawl", "horizontal-paper", 1.0]["speed_mm_s"]),
     Row("speed_vertical_acrylic_max", "largest climbing speed, vertical acrylic, 0.1-2 Hz (Sec. IV-C)",
         "mm/s", PAPER["speed_vertical_acrylic_max"], _crawl_needs("vertical-acrylic"),
         lambda r: np.max(_speeds(r, "vertical-acrylic"))),
@@ -317,13 +338,17 @@ ROWS = (
     Row("trend_bidea_force_rises_after_1mm", "Bi-DEA force beyond 1 mm exceeds its blocked force (Fig. 6c)",
         "-", None, _held_needs("h4", "h4.5"), _rises_after_1mm),
     Row("trend_ea_paper_above_acrylic", "EA-pad holds more on paper than on acrylic (Fig. 8)", "-", None,
-        lambda: [("pad", "paper"), ("pad", "acrylic")], lambda r: r["pad", "paper"] > r["pad", "acrylic"]),
+        lambda: [("pad", "paper"), ("pad", "acrylic")], lambda r: r["pad", "paper"] > r["pad", "acrylic"],
+        decided_by="the two pad forces are calibration data: the fitted paper friction puts them in "
+        "the data's order"),
     Row("trend_speed_peak_1hz", "speed rises 0.1 -> 1 Hz, 2 Hz 0-30 % lower (Fig. 11, paper)", "-", None,
         _crawl_needs("horizontal-paper"), _speed_peak_1hz),
     Row("trend_vertical_below_horizontal", "climbing slower than horizontal crawling on acrylic, 0.1-2 Hz",
         "-", None, _crawl_needs("vertical-acrylic", "horizontal-acrylic"), _vertical_below_horizontal),
     Row("gap_4mm_crossed", "crosses a 4 mm clearance without touching it (Fig. 10b)", "-", None,
-        lambda: [("crawl", "gap-acrylic", GAP_FREQUENCY_HZ)], _gap),
+        lambda: [("crawl", "gap-acrylic", GAP_FREQUENCY_HZ)], _gap, demonstration=True,
+        decided_by="the ceiling is 2.8 mm above the 1.2 mm robot, which crawls flat on its pads (a fall "
+        "raises before the robot could reach it); the row shows the scene runs through the section"),
     Row("payload_10g_climbs", "climbs with a 10 g payload without sliding back (Fig. 10d)", "-", None,
         lambda: [("crawl", "vertical-acrylic-payload", PAYLOAD_FREQUENCY_HZ)], _payload_climbs),
 )  # fmt: skip
@@ -347,13 +372,13 @@ def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=No
     """Results of the runs ``keys`` (see :data:`RUNS`) of ``design`` (default the calibrated
     one), in parallel on ``executor`` (default: one process per core). ``progress(done, total)``
     is called as runs finish."""
-    runs = RUNS if design is None else _runs(design)
+    runs = RUNS if design is None else run_specs(design)
     keys = list(dict.fromkeys(keys))
     owned = executor is None
     if owned:
         executor = ProcessPoolExecutor(max_workers=min(os.cpu_count() or 1, max(1, len(keys))))
     try:
-        futures = {key: executor.submit(_call, runs[key]) for key in keys}
+        futures = {key: executor.submit(call_run, runs[key]) for key in keys}
         results = {}
         for done, (key, future) in enumerate(futures.items(), start=1):
             results[key] = future.result()
@@ -387,8 +412,10 @@ def validate(
     for row in rows:
         value = row.read(results)
         entry = {"id": row.id, "quantity": row.quantity, "unit": row.unit, "paper": row.paper}
-        if row.kind == "trend":
-            entry |= {"sim": bool(value), "kind": "trend", "rel_error": None, "passed": bool(value)}
+        if row.paper is None:
+            entry |= {"sim": bool(value), "kind": row.kind, "rel_error": None, "passed": bool(value)}
+            if row.decided_by:
+                entry["decided_by"] = row.decided_by
         else:
             sim = float(value) * row.scale
             rel = (sim - row.paper) / row.paper
@@ -406,14 +433,26 @@ def validate(
     return table
 
 
+def summary(table: list[dict]) -> str:
+    """One line counting each kind apart: how many rows of it passed, of how many."""
+    parts = []
+    for kind in KINDS:
+        rows = [r for r in table if r["kind"] == kind]
+        if rows:
+            passed = sum(r["passed"] for r in rows)
+            note = " (not evidence)" if kind in ("construction", "demonstration") else ""
+            parts.append(f"{kind} {passed}/{len(rows)} passed{note}")
+    return "; ".join(parts)
+
+
 def format_table(table: list[dict]) -> str:
-    """The table as aligned text, one row per line."""
-    lines = [f"{'id':38} {'kind':11} {'paper':>9} {'sim':>9} {'unit':5} {'error':>8}  passed"]
+    """The table as aligned text, one row per line, and the :func:`summary` line last."""
+    lines = [f"{'id':38} {'kind':13} {'paper':>9} {'sim':>9} {'unit':5} {'error':>8}  passed"]
     for r in table:
         paper = "" if r["paper"] is None else f"{r['paper']:.4g}"
         sim = str(r["sim"]) if isinstance(r["sim"], bool) else f"{r['sim']:.4g}"
         error = "" if r["rel_error"] is None else f"{100 * r['rel_error']:+.1f}%"
         lines.append(
-            f"{r['id']:38} {r['kind']:11} {paper:>9} {sim:>9} {r['unit']:5} {error:>8}  {r['passed']}"
+            f"{r['id']:38} {r['kind']:13} {paper:>9} {sim:>9} {r['unit']:5} {error:>8}  {r['passed']}"
         )
-    return "\n".join(lines)
+    return "\n".join([*lines, summary(table)])

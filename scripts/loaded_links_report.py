@@ -130,7 +130,7 @@ def _markdown(rows: list[dict], default: dict) -> str:
         if r is None:
             return ""
         if isinstance(r["sim"], bool):
-            return ("yes" if r["sim"] else "**no**") if r["kind"] == "trend" else str(r["sim"])
+            return "yes" if r["sim"] else "**no**"
         mark = "" if r["passed"] else "**"
         return f"{mark}{r['sim']:.4g} ({100 * r['rel_error']:+.0f} %){mark}"
 

@@ -7,7 +7,9 @@ in parallel), plus one sensitivity line for Fig. 11 (the pads' release time the 
 imply, 0.12 s, FIELD_NOTES section 5; labelled as such, not used anywhere else). Writes into
 ``<output-dir>/figures/`` one PNG per figure and the CSV of exactly the numbers it plots, and
 ``<output-dir>/validation.json``; replaces the table between the markers of
-``<output-dir>/validation.md``. About two minutes on 2 cores.
+``<output-dir>/validation.md``. Fig. 11 draws the prediction intervals' speed bands of
+``<output-dir>/trust/intervals.json`` (scripts/trust_report.py) when that file was made by this
+code and calibration. About two minutes on 2 cores.
 """
 
 import argparse
@@ -27,6 +29,7 @@ import numpy as np
 from bistable_robot import pad, validation
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.bench import PAD_VOLTAGE_V
+from bistable_robot.cases import package_digest
 from bistable_robot.design import calibrated_design
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
@@ -64,7 +67,8 @@ def fig_4b(r: dict, out: Path) -> None:
         rows += [[name, f"{x:.6e}", f"{y:.6e}"] for x, y in zip(d, force, strict=True)]
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set(xlabel="shuttle displacement from a1 (mm)", ylabel="mechanism force (mN)",
-           title="Fig. 4b: mechanism dragged at 0.1 mm/s (bench)")  # fmt: skip
+           title="Fig. 4b: mechanism dragged at 0.1 mm/s (bench)\n"
+           "paper: a curve, no numbers in its text")  # fmt: skip
     ax.legend()
     _save(fig, out / "fig4b_mechanism_force.png")
     _write(out / "fig4b_mechanism_force.csv", ["actuator", "displacement_m", "force_n"], rows)
@@ -109,7 +113,8 @@ def fig_6a(r: dict, out: Path) -> None:
 def fig_6b(r: dict, out: Path) -> None:
     _dea_figure(r, "wave", validation.WAVE_FREQUENCIES_HZ, 1.0, 1e3, out, "fig6b_amplitude_frequency",
                 ["frequency_hz", "amplitude_m"], xscale="log", xlabel="square-wave frequency (Hz)",
-                ylabel="displacement amplitude (mm)", title="Fig. 6b: 4 kV square wave (bench)")  # fmt: skip
+                ylabel="displacement amplitude (mm)",
+                title="Fig. 6b: 4 kV square wave (bench)\npaper: trends only, no numbers")  # fmt: skip
 
 
 def fig_6c(r: dict, out: Path) -> None:
@@ -139,14 +144,40 @@ def fig_8(out: Path) -> None:
     _write(out / "fig8_pad_force.csv", ["substrate", "voltage_v", "tangential_force_n"], rows)
 
 
-def fig_11(r: dict, sensitivity: dict, out: Path) -> None:
+def _intervals(docs: Path) -> dict:
+    """``docs/trust/intervals.json`` (scripts/trust_report.py) if it was made by this code and
+    calibration, else {} (and say why): the table and Fig. 11 then go without intervals."""
+    path = docs / "trust" / "intervals.json"
+    if not path.exists():
+        print(f"no {path}: no intervals in the table or Fig. 11 (run scripts/trust_report.py first)")
+        return {}
+    record = json.loads(path.read_text())
+    if (record["code_sha256"], record["design_sha256"]) != (package_digest(), calibrated_design().digest):
+        print(f"{path} was made by other code or another calibration: no intervals in the table or Fig. 11")
+        return {}
+    return record
+
+
+def _speed_bands(record: dict) -> dict:
+    return {s: {float(f): b for f, b in by.items()} for s, by in record.get("speed_bands_mm_s", {}).items()}
+
+
+def fig_11(r: dict, sensitivity: dict, bands: dict, out: Path) -> None:
     fig, ax = plt.subplots(figsize=(5.4, 3.8))
     rows = []
     freqs = np.array(validation.CRAWL_FREQUENCIES_HZ)
     for scenario in ("horizontal-paper", "horizontal-acrylic", "vertical-acrylic"):
         speed = np.array([r["crawl", scenario, f]["speed_mm_s"] for f in freqs])
-        ax.plot(freqs, speed, "o-", label=scenario)
+        (line,) = ax.plot(freqs, speed, "o-", label=scenario)
         rows += [[scenario, "default", f, f"{v:.6e}"] for f, v in zip(freqs, speed, strict=True)]
+        if scenario in bands:
+            band = bands[scenario]
+            fb = sorted(band)
+            low, high = [band[f][0] for f in fb], [band[f][1] for f in fb]
+            ax.fill_between(fb, low, high, color=line.get_color(), alpha=0.18, lw=0,
+                            label=f"{scenario}: interval of the priors")  # fmt: skip
+            rows += [[scenario, "interval-low", f, f"{v:.6e}"] for f, v in zip(fb, low, strict=True)]
+            rows += [[scenario, "interval-high", f, f"{v:.6e}"] for f, v in zip(fb, high, strict=True)]
     speed = np.array([sensitivity[f]["speed_mm_s"] for f in freqs])
     ax.plot(freqs, speed, "o--", color="0.4", label="horizontal-paper, pad release 0.12 s (sensitivity)")
     rows += [["horizontal-paper", "release-0.12s", f, f"{v:.6e}"] for f, v in zip(freqs, speed, strict=True)]
@@ -160,16 +191,39 @@ def fig_11(r: dict, sensitivity: dict, out: Path) -> None:
 
 
 def _markdown_table(table: list[dict]) -> str:
-    lines = ["| id | kind | paper | sim | unit | error | passed |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| id | kind | paper | sim | unit | error | passed | interval of the priors |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for row in table:
         paper = "" if row["paper"] is None else f"{row['paper']:.4g}"
         sim = str(row["sim"]) if isinstance(row["sim"], bool) else f"{row['sim']:.4g}"
         error = "" if row["rel_error"] is None else f"{100 * row['rel_error']:+.1f} %"
         passed = "yes" if row["passed"] else "**no**"
+        interval = ""
+        if row.get("interval"):
+            low, high = row["interval"]
+            interval = f"{low:.4g} - {high:.4g} (paper {'inside' if row['paper_inside'] else '**outside**'})"
         lines.append(
-            f"| `{row['id']}` | {row['kind']} | {paper} | {sim} | {row['unit']} | {error} | {passed} |"
+            f"| `{row['id']}` | {row['kind']} | {paper} | {sim} | {row['unit']} | {error} | {passed} "
+            f"| {interval} |"
         )
     return "\n".join(lines)
+
+
+def _with_intervals(table: list[dict], record: dict) -> list[dict]:
+    """The table's prediction rows with ``interval`` [low, high] and ``paper_inside`` added."""
+    found = {r["id"]: r for r in record.get("rows", []) if r["low"] is not None}
+    return [
+        row
+        | {
+            "interval": [found[row["id"]]["low"], found[row["id"]]["high"]],
+            "paper_inside": found[row["id"]]["inside"],
+        }
+        if row["id"] in found
+        else row
+        for row in table
+    ]
 
 
 def main() -> None:
@@ -182,15 +236,16 @@ def main() -> None:
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         pending = {f: pool.submit(_sensitivity_crawl, f) for f in validation.CRAWL_FREQUENCIES_HZ}
         results = validation.run_all(validation.RUNS, executor=pool)
-        table = validation.validate(results=results)
         sensitivity = {f: future.result() for f, future in pending.items()}
+    record = _intervals(args.output_dir)
+    table = _with_intervals(validation.validate(results=results), record)
     atomic_write(args.output_dir / "validation.json", json.dumps(table, indent=2) + "\n")
     fig_4b(results, figures)
     fig_6a(results, figures)
     fig_6b(results, figures)
     fig_6c(results, figures)
     fig_8(figures)
-    fig_11(results, sensitivity, figures)
+    fig_11(results, sensitivity, _speed_bands(record), figures)
     write_between_markers(args.output_dir / "validation.md", TABLE_START, TABLE_END, _markdown_table(table))
     print(validation.format_table(table))
 

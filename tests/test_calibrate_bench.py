@@ -141,7 +141,7 @@ def test_drag_rows_fit_the_width_and_bidea_rows_are_a_check():
         BenchRow("mechanism_drag", bias_m=4e-3, displacement_m=x, force_n=f)
         for x, f in zip(d, force, strict=True)
     ]
-    design, report = calibrate(RobotDesign(), [*rows, PAPER_BENCH[4]])
+    design, report = calibrate(RobotDesign(), [*rows, *(r for r in PAPER_BENCH if r.test == "bidea_stroke")])
     assert design.mechanism.link_width_m == pytest.approx(width, rel=1e-6)
     assert report.rows[-1].role == "check" and math.isfinite(report.rows[-1].residual)
     assert any("bidea_stroke residuals are a check" in note for note in report.notes)

@@ -39,7 +39,7 @@ def test_electrode_width_matches_the_blocked_force_formula():
 def test_pad_fit_splits_the_product_by_the_acrylic_prior():
     ea_force, mu_paper = calibration.fit_pad()
     weight = pad.PadParams().mass_kg * 9.81
-    mu_acrylic = pad.SUBSTRATES["acrylic"].friction_coefficient
+    mu_acrylic = RobotDesign().substrates.acrylic_friction_coefficient
     assert mu_acrylic * (ea_force + weight) == pytest.approx(0.490, rel=1e-12)
     assert mu_paper * (ea_force + weight) == pytest.approx(0.549, rel=1e-12)
     assert mu_paper > mu_acrylic  # the paper's explanation of the 549 / 490 difference

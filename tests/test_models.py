@@ -14,9 +14,8 @@ import numpy as np
 import pytest
 
 from bistable_robot import models
-from bistable_robot.design import calibrated_design
+from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.model_builder import build_model
-from bistable_robot.pad import substrate
 from bistable_robot.scenes import SimSettings
 
 SCENES = [
@@ -173,8 +172,9 @@ def test_vertical_gravity_points_against_crawl_axis(scene):
 )
 def test_pad_friction_matches_substrate(scene, name):
     model = _load(scene)
+    # Paper's is fitted to its pad datum; acrylic's is the prior that splits mu (N + F_EA).
     expected = _calibration()["paper_friction_coefficient"] if name == "paper" else None
-    expected = expected or substrate(name).friction_coefficient
+    expected = expected or RobotDesign().substrates.substrate(name).friction_coefficient
     for pad in PADS:
         friction = model.pair_friction[model.pair(f"{pad}_contact").id]
         assert friction[0] == pytest.approx(expected, abs=1e-3)
@@ -205,7 +205,7 @@ def test_held_pad_holds_at_half_capacity(pad):
     normal = _pad_normal_forces(model, data)[pad]
     f_ea = _calibration()["ea_force_at_reference_n"]
     assert normal > f_ea  # the adhesion presses the pad on top of its share of the weight
-    mu = substrate("acrylic").friction_coefficient
+    mu = RobotDesign().substrates.acrylic_friction_coefficient
     body = model.body(pad).id
     data.xfrc_applied[body, 0] = 0.5 * mu * normal
     _run(model, data, 0.2)
@@ -219,7 +219,7 @@ def test_held_pad_holds_at_half_capacity(pad):
 
 def test_released_pads_slide_under_small_force():
     model, data = _settled()
-    mu = substrate("acrylic").friction_coefficient
+    mu = RobotDesign().substrates.acrylic_friction_coefficient
     weight = model.body_subtreemass[model.body("frame").id] * G
     frame = model.body("frame").id
     # 1.5 x the sliding friction of the whole robot on its released pads: 10.6 mN.

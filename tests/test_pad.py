@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
+from bistable_robot.design import Substrates
 from bistable_robot.pad import (
     PadParams,
     adhesion_level_rate,
     adhesion_level_step_rate,
     ea_normal_force,
     steady_adhesion_level,
-    substrate,
     tangential_capacity,
 )
 
@@ -23,7 +23,7 @@ def test_ea_force_scales_with_voltage_squared():
 
 def test_capacity_is_friction_times_total_normal_load():
     pad = PadParams(ea_force_at_reference_n=1.2)
-    acrylic = substrate("acrylic")
+    acrylic = Substrates().substrate("acrylic")
     got = tangential_capacity(2500.0, acrylic, pad, normal_load_n=0.01)
     assert got == pytest.approx(acrylic.friction_coefficient * 1.21, rel=1e-12)
 
@@ -66,7 +66,7 @@ def test_bad_voltage_and_substrate_are_rejected():
     with pytest.raises(ValueError, match="voltage_v"):
         ea_normal_force(1e5)
     with pytest.raises(ValueError, match="allowed"):
-        substrate("glass")
+        Substrates().substrate("glass")
 
 
 @pytest.mark.parametrize("dt", [1e-4, 0.25e-3, 0.05, 1.0])  # 1 s is 3 times the release time

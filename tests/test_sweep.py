@@ -295,3 +295,40 @@ def test_swept_integrator_is_one_column_and_resumes(tmp_path):
     again = sw.sweep(*grid, output=path, executor=NoWorkExecutor(), cycles=CYCLES, progress=False, plot=False)
     assert (first.ran, again.ran, again.skipped) == (2, 0, 2)
     assert [r["speed_mm_s"] for r in again.rows] == [r["speed_mm_s"] for r in first.rows]
+
+
+@pytest.mark.parametrize(("scenario", "label"), [
+    ("horizontal-paper", "paper: 3.33 mm/s at 1 Hz"),
+    ("vertical-acrylic", "paper: 2.38 mm/s (largest, no frequency)"),
+])  # fmt: skip
+def test_the_sweep_figure_draws_the_papers_stated_speed_of_its_scene(scenario, label):
+    from matplotlib.figure import Figure
+
+    from bistable_robot.sweep_plot import _paper_speeds
+
+    ax = Figure().add_subplot()
+    _paper_speeds(ax, [scenario, "gap-acrylic"])  # the gap scene has no stated speed
+    assert ax.get_legend_handles_labels()[1] == [label]
+
+
+def test_the_band_is_drawn_only_for_the_default_design_under_this_code(tmp_path):
+    import json
+
+    from bistable_robot.cases import package_digest
+    from bistable_robot.design import calibrated_design
+    from bistable_robot.sweep_plot import default_design_band
+    from bistable_robot.sweep_store import run_key
+
+    bands = tmp_path / "speed_bands.json"
+    record = {"bands": {"horizontal-paper": {"1.0": [3.0, 3.5]}}, "code_sha256": package_digest(),
+              "design_sha256": calibrated_design().digest}  # fmt: skip
+    bands.write_text(json.dumps(record))
+    row = {"frequency_hz": "1.0", "cycles": "4", "run_key": run_key("horizontal-paper", 1.0, {}, 4)}
+    assert default_design_band("horizontal-paper", [row], bands) == {1.0: (3.0, 3.5)}
+    assert default_design_band("vertical-acrylic", [row], bands) == {}  # no band of that scene
+    changed = row | {
+        "run_key": run_key("horizontal-paper", 1.0, {}, 4, calibrated_design().replace({"bias_m": 4.5e-3}))
+    }
+    assert default_design_band("horizontal-paper", [row, changed], bands) == {}  # another design
+    bands.write_text(json.dumps(record | {"code_sha256": "0" * 64}))
+    assert default_design_band("horizontal-paper", [row], bands) == {}  # other code

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from bistable_robot.cli import main
-from bistable_robot.validation import CALIBRATION_ROWS, ROWS, row_ids
+from bistable_robot.validation import CALIBRATION_ROWS, KINDS, ROWS, row_ids, summary
 
 ISSUE_IDS = [
     "idea_stroke_4kv", "bidea_stroke_4kv_h4", "bidea_stroke_4kv_h4.5", "idea_max_force", "bidea_max_force_h4",
@@ -23,7 +23,13 @@ def test_every_claim_of_the_issue_has_a_row_and_kinds_follow_the_calibration():
     assert set(ISSUE_IDS) <= set(row_ids())
     kinds = {row.id: row.kind for row in ROWS}
     assert {i for i, k in kinds.items() if k == "calibration"} == set(CALIBRATION_ROWS)
-    assert all(kinds[i] == "trend" for i in ISSUE_IDS if i.startswith(("trend_", "gap_", "payload_")))
+    # A claim the simulation cannot decide is not a trend: the pads' order is the two fitted
+    # data's, the gap's ceiling is out of the robot's reach.
+    assert kinds["trend_ea_paper_above_acrylic"] == "construction"
+    assert kinds["gap_4mm_crossed"] == "demonstration"
+    others = [i for i in ISSUE_IDS if i.startswith(("trend_", "payload_"))]
+    assert all(kinds[i] == "trend" for i in others if i != "trend_ea_paper_above_acrylic")
+    assert all(row.decided_by for row in ROWS if row.kind in ("construction", "demonstration"))
 
 
 def test_validate_json_shape_and_calibration_rows_meet_their_data(tmp_path, capsys):
@@ -31,13 +37,15 @@ def test_validate_json_shape_and_calibration_rows_meet_their_data(tmp_path, caps
     out = tmp_path / "validation.json"
     # bidea_stroke_4kv_h4.5 is a known miss (docs/validation.md), which alone would exit 3.
     assert main(["validate", "--ids", ",".join(ids), "--json", str(out), "--allow-failures"]) == 0
-    assert "idea_stroke_4kv" in capsys.readouterr().out  # the printed table
+    printed = capsys.readouterr().out
+    assert "idea_stroke_4kv" in printed  # the printed table, its summary line last
+    assert printed.strip().splitlines()[-1].startswith("calibration 6/6 passed; prediction ")
     table = json.loads(out.read_text())
     assert isinstance(table, list) and [r["id"] for r in table] == [i for i in row_ids() if i in ids]
     for row in table:
         assert KEYS <= set(row)
-        assert row["kind"] in ("calibration", "prediction", "trend")
-        if row["kind"] == "trend":
+        assert row["kind"] in KINDS
+        if row["paper"] is None:
             assert row["rel_error"] is None and isinstance(row["passed"], bool) and row["paper"] is None
         else:
             assert row["rel_error"] == pytest.approx((row["sim"] - row["paper"]) / row["paper"])
@@ -53,3 +61,17 @@ def test_unknown_row_id_is_one_line_and_exit_2(capsys):
     assert main(["validate", "--ids", "idea_strok_4kv"]) == 2
     err = capsys.readouterr().err.strip()
     assert "idea_strok_4kv" in err and "\n" not in err
+
+
+def test_summary_counts_each_kind_apart():
+    table = [
+        {"kind": "calibration", "passed": True},
+        {"kind": "prediction", "passed": False},
+        {"kind": "prediction", "passed": True},
+        {"kind": "construction", "passed": False},
+        {"kind": "demonstration", "passed": True},
+    ]
+    assert summary(table) == (
+        "calibration 1/1 passed; prediction 1/2 passed; construction 0/1 passed (not evidence); "
+        "demonstration 1/1 passed (not evidence)"
+    )
