@@ -340,16 +340,38 @@ def _link_width_root(actuator: BiDEA, voltage_v: float, target_m: float, where: 
 
     widths = np.linspace(low_m, high_m, 12)
     misses = [miss(w) for w in widths]
-    for w0, w1, m0, m1 in zip(widths[:-1], widths[1:], misses[:-1], misses[1:], strict=True):
+    pairs = list(zip(widths[:-1], widths[1:], misses[:-1], misses[1:], strict=True))
+    for w0, w1, m0, m1 in pairs:
         if np.sign(m0) != np.sign(m1):
             root = float(brentq(miss, w0, w1, xtol=1e-10))
             # A sign change can also be the jump at the snap threshold: keep only true roots.
             if abs(miss(root)) < 1e-3 * target_m:
                 return root
+    # The stroke grows with the width up to the snap threshold and drops there (then it falls
+    # on): the largest strokes lie just below the threshold, in a window the scan can step over
+    # (8 um wide for the h = 4.5 mm device). The first drop brackets the threshold: look there.
+    drop = next(((w0, w1, m0, m1) for w0, w1, m0, m1 in pairs if m1 < m0), None)
+    if drop is not None and drop[2] < 0.0:
+        w0, w1, m0, m1 = drop
+        edge = _snap_edge(miss, w0, w1, 0.5 * (m0 + m1))
+        if miss(edge) >= 0.0:
+            return float(brentq(miss, w0, edge, xtol=1e-10))
     raise ValueError(
         f"{where}no link width in [{low_m:g}, {high_m:g}] m gives the Bi-DEA stroke {target_m:g} m; "
         f"strokes found: {np.round(np.array(misses) + target_m, 6).tolist()}"
     )
+
+
+def _snap_edge(miss, snapping_m: float, stuck_m: float, between: float, xtol_m: float = 1e-9) -> float:
+    """The widest link (m) in [``snapping_m``, ``stuck_m``] that still snaps, by bisection on
+    ``miss(w) > between`` (a stroke above the midpoint of the two ends' is the snapping side)."""
+    while stuck_m - snapping_m > xtol_m:
+        middle = 0.5 * (snapping_m + stuck_m)
+        if miss(middle) > between:
+            snapping_m = middle
+        else:
+            stuck_m = middle
+    return snapping_m
 
 
 def fit_link_width(actuator: BiDEA) -> float:

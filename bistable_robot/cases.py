@@ -16,7 +16,6 @@ falls (SimulationError) is a record with its ``error``, never numbers.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import functools
 import hashlib
 import itertools
 import json
@@ -28,6 +27,7 @@ from pathlib import Path
 from bistable_robot import validation
 from bistable_robot.atomic import atomic_write
 from bistable_robot.errors import NoEquilibriumError, SimulationError
+from bistable_robot.provenance import package_digest
 
 FAILURES = (ValueError, NoEquilibriumError, SimulationError)
 """What a case may fail with and still be a result (its record's ``error``); anything else is a
@@ -58,27 +58,6 @@ class Case:
         inputs = {"name": self.name, "ids": list(self.ids), "inputs": self.inputs, "code": package_digest()}
         canonical = json.dumps(inputs, sort_keys=True, separators=(",", ":"), default=repr)
         return hashlib.sha256(canonical.encode()).hexdigest()[:16]
-
-
-PRESENTATION = frozenset({"cli.py", "render.py", "sweep_plot.py"})
-"""Modules that only show results: left out of :func:`package_digest`, so that editing them
-keeps the stored cases."""
-
-
-@functools.lru_cache(maxsize=1)
-def package_digest() -> str:
-    """sha256 of every source and model file of the package (``*.py`` but
-    :data:`PRESENTATION`, ``*.xml``), by path."""
-    from bistable_robot import models
-
-    digest = hashlib.sha256()
-    for root in (Path(__file__).resolve().parent, Path(models.__file__).resolve().parent):
-        paths = (p for p in root.rglob("*") if p.suffix in (".py", ".xml") and p.name not in PRESENTATION)
-        for path in sorted(p for p in paths if p.is_file()):
-            digest.update(
-                f"{root.name}/{path.relative_to(root)}".encode() + b"\0" + path.read_bytes() + b"\0"
-            )
-    return digest.hexdigest()
 
 
 class CaseStore:

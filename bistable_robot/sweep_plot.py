@@ -7,7 +7,7 @@ Where an interval exists it is drawn as a band: the prediction intervals'
 speeds (``bistable_robot/data/speed_bands.json``, written by ``scripts/trust_report.py``) belong
 to the default design under this code, so a sweep gets its scene's band only if it swept
 nothing but the frequency and every row's ``run_key`` is the default design's (no ``--set`` or
-``--design``), and the bands were made by this code (:func:`~bistable_robot.cases.package_digest`).
+``--design``), and the bands were made by this code (:func:`~bistable_robot.provenance.package_digest`).
 """
 
 from __future__ import annotations
@@ -123,8 +123,8 @@ def default_design_band(scenario: str, rows: list[dict], source=None) -> dict[fl
     import json
     from importlib import resources
 
-    from bistable_robot.cases import package_digest
     from bistable_robot.design import calibrated_design
+    from bistable_robot.provenance import package_digest
     from bistable_robot.sweep_store import run_key
 
     if source is None:

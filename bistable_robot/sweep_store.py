@@ -119,10 +119,12 @@ def point_key(scenario: str, frequency_hz, params: Mapping) -> tuple:
 def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int, design=None) -> str:
     """The identity of a point's result: 16 hex digits of the sha256 of a canonical JSON of every
     input that changes it (scenario, frequency in Hz, each parameter value, cycles, the package
-    version and the base design's digest, which holds the calibration). A row is reused only if
-    its ``run_key`` is the point's."""
+    version, the code's digest (:func:`~bistable_robot.provenance.package_digest`) and the base
+    design's digest, which holds the calibration). A row is reused only if its ``run_key`` is
+    the point's."""
     from bistable_robot import __version__
     from bistable_robot.design import calibrated_design
+    from bistable_robot.provenance import package_digest
 
     inputs = {
         "scenario": scenario,
@@ -130,6 +132,7 @@ def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int, design=No
         "params": {name: _norm(value) for name, value in params.items()},
         "cycles": int(cycles),
         "version": __version__,
+        "code_sha256": package_digest(),
         "design_sha256": (calibrated_design() if design is None else design).digest,
     }
     canonical = json.dumps(inputs, sort_keys=True, separators=(",", ":"))

@@ -29,8 +29,8 @@ import numpy as np
 from bistable_robot import pad, validation
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.bench import PAD_VOLTAGE_V
-from bistable_robot.cases import package_digest
 from bistable_robot.design import calibrated_design
+from bistable_robot.provenance import package_digest
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
 SENSITIVITY = {"pads.release_time_s": 0.12}

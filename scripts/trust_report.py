@@ -36,8 +36,9 @@ import bistable_robot
 from bistable_robot import cross_validation, intervals
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.calibration import RELEASE_BRACKET_S
-from bistable_robot.cases import CaseStore, package_digest, run_cases
+from bistable_robot.cases import CaseStore, run_cases
 from bistable_robot.design import calibrated_design
+from bistable_robot.provenance import package_digest
 from bistable_robot.sweep import default_executor, stop_executor
 from bistable_robot.sweep_plot import SPEED_BANDS_FILE
 from bistable_robot.validation import ROWS

@@ -229,3 +229,20 @@ def test_a_crawl_speed_row_recovers_the_release_time_that_made_it():
     assert fitted.pads.release_time_s == pytest.approx(0.15, rel=1e-3)
     assert fitted.changes_from(base).keys() == {"pads.release_time_s"}
     assert [f.path for f in report.fitted] == ["pads.release_time_s"]
+
+
+@pytest.mark.slow
+def test_a_bidea_stroke_just_below_the_snap_threshold_is_found():
+    # The h = 4.5 mm stroke (6.71 mm) lies in an 8 um window of link widths just below the snap
+    # threshold, between two points of the 12-point scan: the fit must look at the threshold.
+    from bistable_robot import bidea
+    from bistable_robot.paper import number
+
+    rows = [r for r in PAPER_BENCH if r.test in ("actuator_force", "actuator_stroke")]
+    target = number("bidea_stroke_4kv_h4.5").si
+    row = BenchRow("bidea_stroke", bias_m=4.5e-3, voltage_v=4000.0, displacement_m=target)
+    design, _ = calibrate(RobotDesign(), [*rows, row])
+    width = design.mechanism.link_width_m
+    assert 0.30e-3 < width < 0.311e-3
+    actuator = design.replace({"mechanism.bias_m": 4.5e-3}).bidea()
+    assert bidea.step_stroke(actuator, 4000.0) == pytest.approx(target, rel=1e-6)

@@ -105,6 +105,10 @@ def test_run_key_changes_with_every_input_and_only_with_them(monkeypatch):
     monkeypatch.setattr(bistable_robot, "__version__", "99.0")
     changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
     monkeypatch.undo()
+    # Other code of the same version (a row made before a fix is not reused).
+    monkeypatch.setattr("bistable_robot.provenance.package_digest", lambda: "0" * 64)
+    changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
+    monkeypatch.undo()
     other_design = calibrated_design().replace({"pads.release_time_s": 0.1})
     changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2, other_design))
     assert store.run_key(HP, 1.0, {"bias_m": 0.004}, 2, calibrated_design()) == key

@@ -314,8 +314,8 @@ def test_the_sweep_figure_draws_the_papers_stated_speed_of_its_scene(scenario, l
 def test_the_band_is_drawn_only_for_the_default_design_under_this_code(tmp_path):
     import json
 
-    from bistable_robot.cases import package_digest
     from bistable_robot.design import calibrated_design
+    from bistable_robot.provenance import package_digest
     from bistable_robot.sweep_plot import default_design_band
     from bistable_robot.sweep_store import run_key
 
