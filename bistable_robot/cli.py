@@ -189,9 +189,24 @@ def _cmd_design(args) -> int:
     return 0
 
 
-def _cmd_crawl(args) -> int:
-    from bistable_robot.simulator import simulate
+def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of a gait run that ``crawl`` and ``render`` share (:func:`_run_overrides`)."""
+    parser.add_argument("--reverse", action="store_true", help="the reverse gait (walks backward)")
+    parser.add_argument(
+        "--bias", dest="bias_m", type=_bias_millimetres, help="shuttle bias h in mm (default 4)"
+    )
+    parser.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
+    parser.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
+    parser.add_argument(
+        "--fast",
+        action="store_true",
+        help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
+        "its error and cost are in docs/accuracy.md",
+    )
 
+
+def _run_overrides(args) -> dict:
+    """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
     overrides = _overrides(args)
     for key in ("bias_m", "timestep", "integrator"):
         if getattr(args, key) is not None:
@@ -200,6 +215,12 @@ def _cmd_crawl(args) -> int:
         overrides["reverse"] = True
     if args.fast:
         overrides["fidelity"] = "axis"
+    return overrides
+
+
+def _cmd_crawl(args) -> int:
+    from bistable_robot.simulator import simulate
+
     progress = not args.no_progress and sys.stderr.isatty()
     run = simulate(
         args.scenario,
@@ -207,7 +228,7 @@ def _cmd_crawl(args) -> int:
         cycles=args.cycles,
         progress=progress,
         design=_design(args),
-        **overrides,
+        **_run_overrides(args),
     )
     summary = run.summary
     if args.json:
@@ -411,10 +432,10 @@ def _cmd_render(args) -> int:
         height=args.height,
         fps=args.fps,
         camera=args.camera,
-        fast=args.fast,
+        plain=args.plain,
         progress=not args.no_progress,
         design=_design(args),
-        **_overrides(args),
+        **_run_overrides(args),
     )
     print(
         f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
@@ -454,9 +475,10 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
         "--camera", default=None, help="camera name (default: gap_side in gap-acrylic, else track)"
     )
     render.add_argument(
-        "--fast", action="store_true", help="no shadows or reflections (several times faster headless)"
+        "--plain", action="store_true", help="no shadows or reflections (several times faster headless)"
     )
     render.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_run_arguments(render)
     _add_design_arguments(render)
     render.set_defaults(run=_cmd_render, func=_cmd_render, interrupted="interrupted; no video written")
     return render
@@ -691,18 +713,7 @@ def build_parser() -> argparse.ArgumentParser:
     crawl.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
     crawl.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
     crawl.add_argument("--cycles", type=int, default=4, help="whole cycles to run, >= 2 (default 4)")
-    crawl.add_argument("--reverse", action="store_true", help="the reverse gait (walks backward)")
-    crawl.add_argument(
-        "--bias", dest="bias_m", type=_bias_millimetres, help="shuttle bias h in mm (default 4)"
-    )
-    crawl.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
-    crawl.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
-    crawl.add_argument(
-        "--fast",
-        action="store_true",
-        help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
-        "its error and cost are in docs/accuracy.md",
-    )
+    _add_run_arguments(crawl)
     _add_design_arguments(crawl)
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     crawl.add_argument(

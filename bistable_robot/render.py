@@ -209,7 +209,7 @@ def render_video(
     height: int = 480,
     fps: float = 30,
     camera: str | None = None,
-    fast: bool = False,
+    plain: bool = False,
     progress: bool = True,
     design=None,
     **simulator_overrides,
@@ -231,7 +231,7 @@ def render_video(
         width, height: Frame size (px), even integers in [16, 4096].
         fps: Frames per second of simulated time (and of the video), > 0.
         camera: A camera of the scene; default ``gap_side`` for ``gap-acrylic``, else ``track``.
-        fast: Turn off shadows and reflections: about 5-7 times faster under software GL
+        plain: Turn off shadows and reflections: about 5-7 times faster under software GL
             (OSMesa, 320x240: 7 ms a frame instead of 47 ms), and no washed-out floor.
         progress: Show a tqdm progress bar (on stderr).
         design: The robot; default the calibrated design.
@@ -240,7 +240,7 @@ def render_video(
             ``reverse``, ...), checked by :func:`bistable_robot.scenes.run_inputs`.
 
     Returns:
-        ``frames``, ``width``, ``height``, ``fps``, ``seconds`` (of video), ``camera``, ``fast``,
+        ``frames``, ``width``, ``height``, ``fps``, ``seconds`` (of video), ``camera``, ``plain``,
         ``backend`` (MuJoCo's GL backend), ``wall_s`` (wall time of the whole run, simulation
         included), ``rendering_fps`` (frames / ``wall_s``), ``draw_fps`` (frames per second of
         the rendering, overlay and encoding alone) and ``output`` (the path, a str).
@@ -295,7 +295,7 @@ def render_video(
         renderer = None
         try:
             renderer = mujoco.Renderer(model, height=height, width=width)
-            if fast:
+            if plain:
                 # The shadow-map and mirror passes dominate the cost of software rendering.
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
@@ -343,7 +343,7 @@ def render_video(
         "fps": fps,
         "seconds": frames / fps,
         "camera": camera,
-        "fast": bool(fast),
+        "plain": bool(plain),
         "backend": backend,
         "wall_s": wall_s,
         "rendering_fps": frames / wall_s,

@@ -445,7 +445,7 @@ def test_ctrl_c_during_a_sweep_keeps_its_rows_and_leaves_no_worker(tmp_path):
 def test_ctrl_c_during_a_render_leaves_no_video_and_no_ffmpeg(tmp_path):
     path = tmp_path / "v.mp4"
     argv = ["render", "--scenario", HP, "--frequency", "1", "--seconds", "60", "--width", "64"]
-    argv += ["--height", "48", "--fps", "10", "--fast", "--no-progress", "-o", str(path)]
+    argv += ["--height", "48", "--fps", "10", "--plain", "--no-progress", "-o", str(path)]
     process = subprocess.Popen([*CLI, *argv], stderr=subprocess.PIPE, text=True, start_new_session=True)
     # The temporary video exists once frames are being encoded.
     children, err = _ctrl_c(process, lambda: any(tmp_path.glob(".v.mp4.*")))
@@ -454,3 +454,28 @@ def test_ctrl_c_during_a_render_leaves_no_video_and_no_ffmpeg(tmp_path):
     time.sleep(0.2)
     assert _alive(children) == []  # ffmpeg too
     assert list(tmp_path.iterdir()) == []  # neither v.mp4 nor its temporary
+
+
+def test_render_takes_the_same_run_options_as_crawl():
+    # One set of options, one meaning: --fast is the reduced model in both (render's shading
+    # switch is --plain), and --bias, --reverse, --timestep, --integrator, --set reach the run.
+    from bistable_robot.cli import _run_overrides, build_parser
+
+    run = ["--scenario", HP, "--frequency", "1", "--bias", "4.5", "--reverse", "--fast", "--timestep", "2e-4",
+           "--integrator", "rk4", "--set", "release_time_s=0.1"]  # fmt: skip
+    crawl = build_parser().parse_args(["crawl", *run])
+    render = build_parser().parse_args(["render", *run, "--seconds", "1", "-o", "x.mp4", "--plain"])
+    expected = {
+        "release_time_s": 0.1,
+        "timestep": 2e-4,
+        "integrator": "rk4",
+        "reverse": True,
+        "fidelity": "axis",
+    }
+    got = _run_overrides(crawl)
+    assert got == _run_overrides(render)
+    assert got.pop("bias_m") == pytest.approx(4.5e-3, rel=1e-12) and got == expected
+    assert (
+        render.plain
+        and not build_parser().parse_args(["render", *run, "--seconds", "1", "-o", "x.mp4"]).plain
+    )

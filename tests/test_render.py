@@ -96,7 +96,7 @@ def test_cli_command_prints_one_summary_line_and_rejects_a_bad_camera(tmp_path):
         "parser = argparse.ArgumentParser()\n"
         "add_render_command(parser.add_subparsers(dest='command', required=True))\n"
         "common = ['render', '--scenario', 'gap-acrylic', '--frequency', '2', '--seconds', '0.4',\n"
-        f"          '-o', {str(output)!r}, '--width', '64', '--height', '48', '--fps', '10', '--fast']\n"
+        f"          '-o', {str(output)!r}, '--width', '64', '--height', '48', '--fps', '10', '--plain']\n"
         "try:\n"
         "    bad = parser.parse_args([*common, '--camera', 'nope'])\n"
         "    bad.run(bad)\n"
