@@ -30,16 +30,14 @@ ENV_IDS = {
 
 ENTRY_POINT = "bistable_robot.envs.crawler_env:CrawlerEnv"
 
-MAX_EPISODE_STEPS = 2000
-"""TimeLimit of every id: 20 s at the default control period of 10 ms (the env's own
-``max_episode_seconds`` default is the same 20 s)."""
-
 
 def register_envs() -> list[str]:
     """Register one id per scenario under ``BistableRobot/``; idempotent.
 
     An id already in the registry is left as it is, so a second call (or a re-import) emits
-    no "overriding environment" warning.
+    no "overriding environment" warning. The ids carry no step-count TimeLimit: the env
+    truncates itself when its time reaches ``max_episode_seconds`` (default 20 s), which holds
+    for any ``control_period_s``, where a fixed number of steps would not.
 
     Returns:
         The ids, in :data:`ENV_IDS` order.
@@ -51,9 +49,8 @@ def register_envs() -> list[str]:
             id=env_id,
             entry_point=ENTRY_POINT,
             kwargs={"scenario": scenario},
-            max_episode_steps=MAX_EPISODE_STEPS,
         )
     return list(ENV_IDS.values())
 
 
-__all__ = ["ENTRY_POINT", "ENV_IDS", "MAX_EPISODE_STEPS", "NAMESPACE", "register_envs"]
+__all__ = ["ENTRY_POINT", "ENV_IDS", "NAMESPACE", "register_envs"]

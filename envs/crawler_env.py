@@ -74,8 +74,11 @@ class CrawlerEnv(MujocoEnv):
     **Action** (``Box([0, 1]^4, float32)``): the four voltages scaled by
     :data:`ACTION_SCALE_V`: ``[V_A1 / 4 kV, V_A2 / 4 kV, V_P1,3 / 2.5 kV, V_P2 / 2.5 kV]``
     (Sector I, Sector II, outer pads, middle pad). Pad adhesion goes as ``(V / 2.5 kV)^2``,
-    so action 1 on a pad is its steady level 1 (1.22 N). Actions outside [0, 1] are clipped
-    (the energy cost uses the clipped action). Held constant over one control period.
+    so action 1 on a pad is its steady level 1 (1.22 N). The pad action stops at 2.5 kV although
+    the pad law takes up to ``pads.max_voltage_v`` (5 kV): 2.5 kV is the highest voltage the
+    paper tested (Fig. 8), and above it the ``V^2`` law is an untested extrapolation. Actions
+    outside [0, 1] are clipped (the energy cost uses the clipped action). Held constant over one
+    control period.
 
     **Observation** (``Box``, float64, 9 values), what a controller on the real robot could
     measure (encoder/camera on the frame and shuttle, pad charge from its drive current, its
@@ -123,8 +126,8 @@ class CrawlerEnv(MujocoEnv):
     speed beyond :data:`MAX_SPEED_M_S`), in which case
     ``info["diverged"]`` is True, ``info["error"]`` says why, the observation is the last valid
     one and ``reward_progress`` is 0; reset before stepping on. **Truncation** once the
-    episode time reaches ``max_episode_seconds`` (the registered ids also carry a TimeLimit of
-    the same length at the default control period).
+    episode time reaches ``max_episode_seconds``, whatever the control period (the registered
+    ids add no step-count TimeLimit, which would disagree with it at any other period).
 
     **Reset** restores the whole state, joints AND activations (membrane internal stretches
     and pad levels, which ``MujocoEnv.set_state`` would leave behind): the home keyframe,

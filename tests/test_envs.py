@@ -67,7 +67,20 @@ def test_one_id_per_scenario_and_registration_is_idempotent():
     spec = gym.spec(PAPER)
     assert spec.entry_point == "bistable_robot.envs.crawler_env:CrawlerEnv"
     assert spec.kwargs == {"scenario": "horizontal-paper"}
-    assert spec.max_episode_steps == benvs.MAX_EPISODE_STEPS
+    assert spec.max_episode_steps is None  # the env truncates on its own time (next test)
+
+
+@pytest.mark.parametrize("period_s", [0.005, 0.02])
+def test_an_episode_ends_at_its_seconds_whatever_the_control_period(period_s):
+    env = gym.make(PAPER, control_period_s=period_s, max_episode_seconds=0.1)
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, _ = env.step(np.zeros(4, dtype=np.float32))
+        assert not terminated
+        steps += 1
+    assert steps == round(0.1 / period_s)
+    env.close()
 
 
 @pytest.mark.parametrize("env_id", IDS)
