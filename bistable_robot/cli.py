@@ -258,7 +258,7 @@ def _cmd_validate(args) -> int:
     from tqdm import tqdm
 
     from bistable_robot import validation
-    from bistable_robot.atomic import atomic_write, check_writable
+    from bistable_robot.atomic import check_writable
     from bistable_robot.sweep import ignore_sigint, stop_executor
 
     ids = validation.check_ids(args.ids.split(",") if args.ids else None)
@@ -284,14 +284,7 @@ def _cmd_validate(args) -> int:
         stop_executor(pool)  # Ctrl-C or a failed run: no queued run goes on, no worker is left
         raise
     pool.shutdown()
-    # stdout carries the JSON alone when it goes there; the table then goes to stderr.
-    print(validation.format_table(table), file=sys.stderr if args.json == "-" else sys.stdout)
-    if args.json:
-        text = json.dumps(table, indent=2)
-        if args.json == "-":
-            print(text)
-        else:
-            atomic_write(args.json, text + "\n")
+    _emit(args, validation.format_table(table), table)
     failed = [r["id"] for r in table if not r["passed"]]
     if not failed:
         return 0
@@ -331,8 +324,9 @@ def _run_folds(cases_to_run, store: str, workers, what: str) -> dict:
     return records
 
 
-def _emit(args, text: str, record: dict) -> None:
-    """``text`` to stdout (stderr when the JSON goes to stdout), ``record`` to ``--json``."""
+def _emit(args, text: str, record) -> None:
+    """``text`` to stdout, ``record`` (JSON-ready) to ``--json``; with ``--json -`` stdout carries
+    the JSON alone and ``text`` goes to stderr."""
     from bistable_robot.atomic import atomic_write
 
     print(text, file=sys.stderr if args.json == "-" else sys.stdout)
