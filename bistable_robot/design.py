@@ -206,6 +206,13 @@ class RobotDesign:
                     f"{f.name}={getattr(self, f.name)!r} must be a {_group_types()[f.name].__name__}"
                 )
         self.bodies.frame_mass_kg(self.pads.mass_kg)  # a frame with some mass left
+        bow = self.mechanism.frame_inward_m
+        if bow > 0.0 and (self.assembly.membrane_on_links or not self.assembly.axial_stretch):
+            raise ValueError(
+                f"mechanism.frame_inward_m={bow!r} m needs assembly.axial_stretch=True and "
+                "assembly.membrane_on_links=False: a bowed frame's links are modelled with their "
+                "axial stiffness and the membrane on the shuttle alone"
+            )
 
     # --- the physics objects it makes -------------------------------------------------------
 

@@ -25,7 +25,9 @@ link's frame end toward the shuttle by ``delta``: the link keeps its as-cut leng
 and clamp angle ``theta0`` but spans ``span - delta``. That is not the mechanism
 ``MechanismParams(link_span_m=span - delta)``, which would be cut stress-free at the shorter
 span and keeps its second stable state where it was; the bowed mechanism is solved here link
-by link with :func:`bistable_robot.beam.solve_link` (:func:`bowed_mechanism_force_n`). The rail's
+by link with :func:`bistable_robot.beam.solve_link` (:func:`bowed_mechanism_force_n`), each point on
+its own: so it covers any bow, and it is the independent check of the mechanism model's bowed path
+(``MechanismParams.frame_inward_m``, continued along d, which the simulator uses). The rail's
 slope at ``+-s`` turns the two clamps on a rail by equal and opposite angles, which cancels in
 the mechanism force to first order and is left out.
 

@@ -58,6 +58,8 @@ STRETCH_RANGE_OVER_H = (-0.5, 2.5)
 MAX_STEP_OVER_H = 0.05
 #: |d| below this times h is scaled from the solution at that distance (key: axial_stretch).
 SMALL_OVER_H = {False: 1e-12, True: 1e-6}
+#: Largest bow of the frame at the links (``frame_inward_m``), as a fraction of the span.
+MAX_FRAME_INWARD_OVER_SPAN = 0.015
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,11 @@ class MechanismParams:
         sheet_thickness_m: PETG sheet thickness t, m.
         youngs_modulus_pa: Young's modulus E, Pa (PETG datasheets: 1.8e9-2.1e9).
         link_span_m: Span of a link across the motion axis, m.
+        frame_inward_m: How far each link's frame end sits toward the shuttle, along the span,
+            from where the link was cut, m: the bow of a frame that carries the membrane's
+            pre-stress (:mod:`bistable_robot.frame` estimates it from a rail width). The link
+            keeps its as-cut length and clamp angles, so at ``d = 0`` it is compressed, not
+            straight. 0 is a rigid frame. Needs links with axial stretch.
     """
 
     bias_m: float = field(metadata={"source": "paper, Sec. II-A: h = 4 or 4.5 mm"})
@@ -81,6 +88,13 @@ class MechanismParams:
     link_span_m: float = field(
         default=21e-3, metadata={"source": "paper geometry: (50 mm frame - 8 mm shuttle) / 2"}
     )
+    frame_inward_m: float = field(
+        default=0.0,
+        metadata={
+            "source": "modelling choice: a rigid frame (the bow of 5-2 mm rails is 27-421 um, "
+            "docs/frame_compliance.md; the paper gives no rail width)"
+        },
+    )
 
     def __post_init__(self):
         span = require_in_range("link_span_m", self.link_span_m, 0.0, 1.0, low_inclusive=False)
@@ -90,6 +104,34 @@ class MechanismParams:
         require_in_range("link_width_m", self.link_width_m, 0.0, 0.1 * span, low_inclusive=False)
         require_in_range("sheet_thickness_m", self.sheet_thickness_m, 0.0, span, low_inclusive=False)
         require_in_range("youngs_modulus_pa", self.youngs_modulus_pa, 1e6, 1e12)
+        # Inward only (the pre-stress pulls the rails in). Up to 1.5 % of the span (315 um of
+        # 21 mm, the bow of 2.3 mm rails): the range whose force tables are checked; a larger bow
+        # (2 mm rails, 420 um) puts branch changes below a1 that the 161 samples miss.
+        require_in_range("frame_inward_m", self.frame_inward_m, 0.0, MAX_FRAME_INWARD_OVER_SPAN * span)
+
+    @property
+    def straight_at_zero(self) -> bool:
+        """Whether the link is straight and unstressed at ``d = 0`` (a rigid frame): the as-cut
+        state a1, where the shapes for ``d > 0`` and their mirror images for ``d < 0`` meet."""
+        return self.frame_inward_m == 0.0
+
+    @property
+    def mirror_point_m(self) -> float | None:
+        """The displacement (m) where the link passes straight, its shapes on either side mirror
+        images that meet there at zero amplitude; None if it never does.
+
+        A rigid frame: 0, the as-cut state. A bowed frame: at ``d = bow tan(theta0)`` the chord
+        lies on the clamps' line, shortened by ``bow / cos(theta0)``; the link is straight there
+        while that is below its clamped-clamped buckling shortening ``4 pi**2 EI/(EA L)``, and
+        buckled at every d (no mirror point) above it.
+        """
+        if self.straight_at_zero:
+            return 0.0
+        th0 = self.as_cut_angle_rad
+        buckling = (
+            4.0 * math.pi**2 * self.bending_stiffness_n_m2 / (self.axial_stiffness_n * self.link_length_m)
+        )
+        return self.frame_inward_m * math.tan(th0) if self.frame_inward_m / math.cos(th0) < buckling else None
 
     @property
     def link_length_m(self) -> float:
@@ -167,7 +209,16 @@ def _domain(params: MechanismParams, axial_stretch: bool) -> tuple[float, float,
     return 0.0, params.limit_displacement_m, False
 
 
+def _require_stretch_if_bowed(params: MechanismParams, axial_stretch: bool) -> None:
+    if not (axial_stretch or params.straight_at_zero):
+        raise ValueError(
+            f"frame_inward_m={params.frame_inward_m!r} m needs links with axial stretch "
+            "(axial_stretch=True): the bowed frame compresses the links, which inextensible links cannot take"
+        )
+
+
 def _check_displacements(d: np.ndarray, params: MechanismParams, axial_stretch: bool) -> None:
+    _require_stretch_if_bowed(params, axial_stretch)
     lo, hi, hi_inclusive = _domain(params, axial_stretch)
     bad = (d < lo) | ((d > hi) if hi_inclusive else (d >= hi))
     if np.any(bad):
@@ -185,8 +236,15 @@ def _check_displacements(d: np.ndarray, params: MechanismParams, axial_stretch: 
 
 
 def _target(d: float, params: MechanismParams) -> tuple[float, float]:
+    """Guided end in the link's as-cut frame, in units of L: the shuttle moves along
+    ``-(sin theta0, cos theta0)`` and a bowed rail moves the frame end along the span, which in
+    this frame is ``(cos theta0, -sin theta0)``."""
     d_hat = d / params.link_length_m
-    return 1.0 - d_hat * math.sin(params.as_cut_angle_rad), -d_hat * math.cos(params.as_cut_angle_rad)
+    th0 = params.as_cut_angle_rad
+    if params.straight_at_zero:  # the rigid frame's expression, kept bit for bit
+        return 1.0 - d_hat * math.sin(th0), -d_hat * math.cos(th0)
+    bow = params.frame_inward_m / params.link_length_m
+    return 1.0 - d_hat * math.sin(th0) - bow * math.cos(th0), -d_hat * math.cos(th0) + bow * math.sin(th0)
 
 
 def _force_n(sol: beam.LinkSolution, params: MechanismParams) -> float:
@@ -203,11 +261,15 @@ def _march_points(requested: np.ndarray, params: MechanismParams, axial_stretch:
     h = params.bias_m
     # Toward d = 0 (inextensible: k -> 0 in closed form; stretch: w -> 0, see stable_path).
     near_zero = h * np.geomspace(0.05, SMALL_OVER_H[axial_stretch], 24)
-    backbone = [near_zero]
-    if axial_stretch:
-        backbone.append(-near_zero)
+    if not params.straight_at_zero:
+        # A bowed frame's link is straightest at d = bow tan(theta0), its chord on the clamps'
+        # line: a small bow leaves it barely buckled there, so the steps close in on that point.
+        straightest = params.frame_inward_m * math.tan(params.as_cut_angle_rad)
+        backbone = [straightest + near_zero, straightest - near_zero]
+    elif axial_stretch:
+        backbone = [near_zero, -near_zero]
     else:
-        backbone.append(2 * h - h * 0.05 * 0.8 ** np.arange(1, 80))  # toward 2h (k -> 1)
+        backbone = [near_zero, 2 * h - h * 0.05 * 0.8 ** np.arange(1, 80)]  # toward 2h (k -> 1)
     backbone = np.concatenate(backbone)
     low = min(requested.min(initial=h), h)
     if low < 0.0:
@@ -215,7 +277,8 @@ def _march_points(requested: np.ndarray, params: MechanismParams, axial_stretch:
     high = max(requested.max(initial=h), h)
     backbone = backbone[(backbone >= low) & (backbone <= high)]
     pts = np.concatenate([requested, backbone[np.abs(backbone) > 1e-13 * h], [h, low]])
-    pts = np.unique(pts[pts != 0.0])
+    mirror = params.mirror_point_m
+    pts = np.unique(pts if mirror is None else pts[pts != mirror])
     step = MAX_STEP_OVER_H * h
     fill = [
         np.linspace(a, b, math.ceil((b - a) / step) + 1)[1:-1]
@@ -256,14 +319,21 @@ def _follow(points: np.ndarray, params: MechanismParams, rho: float) -> dict[flo
     followed branch itself is lost the step is halved (down to 1e-9 h) before giving up.
     ``d = 0`` is the straight as-cut state where the shapes for ``d > 0`` and their mirror
     images for ``d < 0`` meet at zero amplitude: negative ``d`` is swept separately, from
-    its far end toward 0.
+    its far end toward 0. In a bowed frame the same holds about
+    :attr:`MechanismParams.mirror_point_m` if the link passes straight there; if it never does,
+    the downward sweep runs on through every d.
 
     Returns:
         ``{d: (solution, margin, seeds)}`` for every point.
     """
     start = int(np.argmin(np.abs(points - params.bias_m)))
     result: dict[float, tuple] = {}
-    for chunk in (points[start:], points[start::-1][points[start::-1] > 0.0], points[points < 0.0]):
+    down, mirror = points[start::-1], params.mirror_point_m
+    if mirror is None:
+        chunks = (points[start:], down)
+    else:
+        chunks = (points[start:], down[down > mirror], points[points < mirror])
+    for chunk in chunks:
         queue, seeds, followed, previous, count = list(chunk), (), None, None, 0
         while queue:
             d = queue[0]
@@ -329,19 +399,32 @@ def _assemble(d: np.ndarray, params: MechanismParams, axial_stretch: bool, solve
     # amplitude is ~4e-7 rad at 1e-12 h). There the solution at that distance is
     # scaled, which is exact to first order: with stretch F ~ d and U ~ d**2, without it
     # F = F(0+) and U ~ d.
+    # A bowed frame's link is compressed at d = 0 already: no as-cut point. If it passes
+    # straight elsewhere (the mirror point), within SMALL of it the solution just beside it is
+    # taken as it is (the force is continuous there and finite).
+    as_cut = params.straight_at_zero
     small = SMALL_OVER_H[axial_stretch] * params.bias_m
-    ratio = np.where((d != 0.0) & (np.abs(d) < small), np.abs(d) / small, 1.0)
-    solve = np.where(ratio < 1.0, np.sign(d) * small, d)
+    ratio = np.ones_like(d)
+    if as_cut:
+        ratio = np.where((d != 0.0) & (np.abs(d) < small), np.abs(d) / small, 1.0)
+        solve = np.where(ratio < 1.0, np.sign(d) * small, d)
+    elif (mirror := params.mirror_point_m) is not None:
+        side = np.where(d >= mirror, 1.0, -1.0)
+        solve = np.where(np.abs(d - mirror) < small, mirror + side * small, d)
+    else:
+        solve = d
     force_scale, energy_scale = (ratio, ratio**2) if axial_stretch else (np.ones_like(ratio), ratio)
     table = solver(solve)
-    sols = [None if value == 0.0 else table[value][0] for value in solve]
+    sols = [None if as_cut and value == 0.0 else table[value][0] for value in solve]
     unit_e = 4.0 * params.bending_stiffness_n_m2 / params.link_length_m
     return StablePath(
         displacement_m=d,
         force_n=force_scale * np.array([0.0 if s is None else _force_n(s, params) for s in sols]),
         energy_j=energy_scale * np.array([0.0 if s is None else unit_e * s.energy for s in sols]),
         branch=tuple("as-cut" if s is None else s.branch for s in sols),
-        stability_margin=np.array([math.inf if v == 0.0 else table[v][1] for v in solve]),
+        stability_margin=np.array(
+            [math.inf if s is None else table[v][1] for v, s in zip(solve, sols, strict=True)]
+        ),
         solutions=tuple(sols),
     )
 
@@ -354,6 +437,7 @@ def mechanism_force(
     sheet_thickness: float = 1e-3,
     youngs_modulus: float = 2.0e9,
     link_span: float = 21e-3,
+    frame_inward: float = 0.0,
     axial_stretch: bool = False,
     line_load_n_per_m: float = 0.0,
 ):
@@ -366,6 +450,8 @@ def mechanism_force(
         sheet_thickness: Sheet thickness, m.
         youngs_modulus: Young's modulus, Pa.
         link_span: Link span across the motion axis, m.
+        frame_inward: The frame's bow at the links, m (:attr:`MechanismParams.frame_inward_m`;
+            default 0, a rigid frame; a bow needs ``axial_stretch=True``).
         axial_stretch: Include the links' axial stiffness (default: inextensible links).
         line_load_n_per_m: Uniform follower line load on each of the four links (N per metre
             of link), normal to the link, positive pushing it toward +displacement (the
@@ -381,7 +467,7 @@ def mechanism_force(
         NoSolutionError: Displacement outside ``[0, 2h)`` (inextensible).
         ValueError: Invalid geometry or material.
     """
-    params = MechanismParams(bias, link_width, sheet_thickness, youngs_modulus, link_span)
+    params = MechanismParams(bias, link_width, sheet_thickness, youngs_modulus, link_span, frame_inward)
     d = require_finite_array("displacement", displacement)
     load = require_finite("line_load_n_per_m", line_load_n_per_m)
     if load == 0.0:
@@ -423,7 +509,12 @@ def load_unit_n_per_m(params: MechanismParams) -> float:
 
 def _check_loadable(d: np.ndarray, params: MechanismParams, axial_stretch: bool) -> None:
     """Displacements (m) a loaded link can take: in the domain, and not the as-cut state of an
-    inextensible link (chord L: it cannot bend under a load)."""
+    inextensible link (chord L: it cannot bend under a load); links in a rigid frame only."""
+    if not params.straight_at_zero:
+        raise ValueError(
+            f"frame_inward_m={params.frame_inward_m!r} m with a line load: the loaded links are "
+            "modelled in a rigid frame only (frame_inward_m=0)"
+        )
     _check_displacements(d, params, axial_stretch)
     if not axial_stretch and np.any(d == 0.0):
         raise NoSolutionError(
@@ -605,16 +696,23 @@ def _samples(params: MechanismParams, axial_stretch: bool) -> tuple[StablePath, 
     ``{d: (solution, margin, seeds)}``) seeds :func:`_from_samples`; it is shared through
     the cache, so read-only.
     """
+    _require_stretch_if_bowed(params, axial_stretch)
     lo, hi = _table_range(params, axial_stretch)
     grid = np.linspace(lo, hi, SAMPLES)
-    small = SMALL_OVER_H[axial_stretch] * params.bias_m
-    if axial_stretch:
-        grid = np.union1d(grid, [-small, small])
-    grid = grid[grid != 0.0]
     rho = params.axial_compliance if axial_stretch else 0.0
-    # The march also runs its backbone down to d = small (inextensible: not a sample, where
-    # F(0+) is the exact limit instead), so that every table point has close neighbours.
-    table = _follow(_march_points(np.append(grid, small), params, axial_stretch), params, rho)
+    small = SMALL_OVER_H[axial_stretch] * params.bias_m
+    if params.straight_at_zero:
+        if axial_stretch:
+            grid = np.union1d(grid, [-small, small])
+        grid = grid[grid != 0.0]
+        # The march also runs its backbone down to d = small (inextensible: not a sample, where
+        # F(0+) is the exact limit instead), so that every table point has close neighbours.
+        table = _follow(_march_points(np.append(grid, small), params, axial_stretch), params, rho)
+    else:
+        mirror = params.mirror_point_m
+        if mirror is not None:  # each side of where the link passes straight, as about 0 above
+            grid = np.union1d(grid[np.abs(grid - mirror) >= small], [mirror - small, mirror + small])
+        table = _follow(_march_points(grid, params, axial_stretch), params, rho)
     return _assemble(grid, params, axial_stretch, lambda solve: table), table
 
 
@@ -629,15 +727,21 @@ def _from_samples(d: np.ndarray, params: MechanismParams, axial_stretch: bool) -
     _, table = _samples(params, axial_stretch)
     keys = sorted(table)
     rho = params.axial_compliance if axial_stretch else 0.0
+    as_cut, mirror = params.straight_at_zero, params.mirror_point_m
 
     def solver(points):
         out = {}
         for value in np.unique(points).tolist():
-            if value == 0.0 or value in table:
+            if (as_cut and value == 0.0) or value in table:
                 out[value] = table.get(value)
                 continue
             i = bisect.bisect_left(keys, value)
-            near = [keys[j] for j in (i - 1, i) if 0 <= j < len(keys) and keys[j] * value > 0.0]
+            # Mirror images meet where the link passes straight: seed from its own side only.
+            near = [
+                keys[j]
+                for j in (i - 1, i)
+                if 0 <= j < len(keys) and (mirror is None or (keys[j] - mirror) * (value - mirror) > 0.0)
+            ]
             near.sort(key=lambda key: abs(key - value))
             seeds = list(table[near[0]][2])
             for key in near[1:]:
@@ -674,8 +778,9 @@ def branch_changes(
         a, b = path.displacement_m[i], path.displacement_m[i + 1]
         if path.branch[i] == path.branch[i + 1]:
             continue
-        if a < 0.0 < b:
-            changes.append((0.0, path.branch[i], path.branch[i + 1]))
+        mirror = params.mirror_point_m
+        if mirror is not None and a < mirror < b:
+            changes.append((mirror, path.branch[i], path.branch[i + 1]))
             continue
         sa, sb = path.solutions[i], path.solutions[i + 1]
         for _ in range(48):
@@ -753,8 +858,9 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
         axial_stretch: Include axial stiffness.
 
     Returns:
-        Dict with ``a1_m`` (the as-cut state, 0), ``unstable_m`` (zero crossing with
-        falling force), ``a5_m`` (the next rising crossing: the second stable state),
+        Dict with ``a1_m`` (the as-cut state, 0; in a bowed frame the rising crossing below
+        ``unstable_m``, where the force jumps through zero at a corner), ``unstable_m`` (zero
+        crossing with falling force), ``a5_m`` (the next rising crossing: the second stable state),
         ``peak_force_n`` / ``peak_displacement_m`` (largest ``F_M`` on ``[a1, a5]``; for
         inextensible links the limit ``d -> 0+``, reported at 0),
         ``negative_peak_force_n`` / ``negative_peak_displacement_m`` (smallest),
@@ -763,15 +869,36 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
     path = _samples(params, axial_stretch)[0]
     rho = params.axial_compliance if axial_stretch else 0.0
     d, f = path.displacement_m, path.force_n
+    as_cut = params.straight_at_zero
+    changes = branch_changes(params, axial_stretch=axial_stretch)
 
-    def force(x: float) -> float:
-        near = path.solutions[int(np.argmin(np.abs(d - x)))]
+    def force(x: float, near=None) -> float:
+        near = near or path.solutions[int(np.argmin(np.abs(d - x)))]
         return _force_n(_local(x, params, rho, (near,))[0], params)
 
+    def crossing(i: int) -> float:
+        """The zero of F_M between samples i and i + 1: smooth, or a jump at a corner."""
+        corner = next((c for c, _, _ in changes if d[i] < c < d[i + 1]), None)
+        if corner is None:
+            return brentq(force, d[i], d[i + 1], xtol=1e-13 * params.bias_m)
+        # Each side continued on its own branch up to the corner (1e-9 h short of it; outside
+        # the SMALL span a mirror point's solutions keep from it).
+        inset = (
+            2.0 * SMALL_OVER_H[axial_stretch] if corner == params.mirror_point_m else 1e-9
+        ) * params.bias_m
+        below = force(corner - inset, path.solutions[i])
+        above = force(corner + inset, path.solutions[i + 1])
+        if below * above <= 0.0:
+            return corner
+        low, high, near = (d[i], corner - inset, path.solutions[i])
+        if below * f[i] > 0.0:
+            low, high, near = (corner + inset, d[i + 1], path.solutions[i + 1])
+        return brentq(lambda x: force(x, near), low, high, xtol=1e-13 * params.bias_m)
+
     crossings = [
-        (brentq(force, d[i], d[i + 1], xtol=1e-13 * params.bias_m), f[i + 1] > f[i])
+        (crossing(i), f[i + 1] > f[i])
         for i in range(len(d) - 1)
-        if f[i] * f[i + 1] < 0.0 and not (d[i] < 0.0 < d[i + 1])
+        if f[i] * f[i + 1] < 0.0 and not (as_cut and d[i] < 0.0 < d[i + 1])
     ]
     # A sample can sit exactly on a zero: F(h) is 0.0 by the link's point symmetry, and the
     # grid hits d = h for some biases (h = 4.4 mm), where no product above is negative.
@@ -783,14 +910,22 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
     crossings.sort()
     unstable = next((c for c, rising in crossings if not rising and c > 0.0), None)
     a5 = next((c for c, rising in crossings if rising and c > unstable), None) if unstable else None
-    if a5 is None:
+    a1 = (
+        0.0
+        if as_cut
+        else max((c for c, rising in crossings if rising and c < (unstable or 0.0)), default=None)
+    )
+    if a5 is None or a1 is None:
         raise ValueError(bias_too_small_message(params, axial_stretch, "is not bi-stable"))
-    changes = branch_changes(params, axial_stretch=axial_stretch)
-    corners = [c for c, _, _ in changes if 0.0 < c < a5]
-    cands = [(float(x), float(y), False) for x, y in zip(d, f, strict=True) if 0.0 < x < a5]
+    corners = [c for c, _, _ in changes if a1 < c < a5]
+    cands = [(float(x), float(y), False) for x, y in zip(d, f, strict=True) if a1 < x < a5]
     cands += [(c, force(c), True) for c in corners]
     if not axial_stretch:
         cands.append((0.0, params.buckling_limit_force_n, True))
+    if not as_cut and any(c == a1 for c, _, _ in changes):
+        # a1 on a corner: the links leave it on the branch above, pushing back with its force there.
+        above = path.solutions[int(np.searchsorted(d, a1))]
+        cands.append((a1, force(a1 + 1e-9 * params.bias_m, above), True))
 
     def extreme(sign: float) -> tuple[float, float]:
         x, value, exact = max(cands, key=lambda c: sign * c[1])
@@ -808,7 +943,7 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
     peak_d, peak = extreme(1.0)
     low_d, low = extreme(-1.0)
     return {
-        "a1_m": 0.0,
+        "a1_m": float(a1),
         "unstable_m": float(unstable),
         "a5_m": float(a5),
         "peak_force_n": peak,
@@ -959,14 +1094,18 @@ def _build_lookup(
 ) -> MechanismLookup:
     start = time.perf_counter()
     nodes = lookup_nodes(params, points, axial_stretch=axial_stretch)
-    exact = {0.0: params.buckling_limit_force_n if not axial_stretch else 0.0}
+    # d = 0, the as-cut state: the limit F(0+) (inextensible) or F = 0 (stretch); a bowed
+    # frame's d = 0 is solved like any other point.
+    exact = (
+        {0.0: params.buckling_limit_force_n if not axial_stretch else 0.0} if params.straight_at_zero else {}
+    )
     mids = [0.5 * (x[1:] + x[:-1]) for x in nodes]
     every = np.concatenate([*nodes, *mids])
-    solve = every[every != 0.0]
+    solve = every[every != 0.0] if exact else every
     force = dict(
         zip(solve.tolist(), _from_samples(solve, params, axial_stretch).force_n.tolist(), strict=True)
     )
-    force.update(exact)  # d = 0: the limit F(0+) (inextensible) or the as-cut F = 0 (stretch)
+    force.update(exact)
     breaks, coefs, error = [], [], 0.0
     for x, xm in zip(nodes, mids, strict=True):
         values = [force[v] for v in x]

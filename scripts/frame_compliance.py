@@ -198,6 +198,13 @@ any rail narrower than {_mm(thr["bias_4mm_m"])} mm ({moduli} mm for E = 2.1-1.8 
 `MechanismParams.link_span_m` instead would model links cut stress-free at the shorter span: its a5
 moves by {record["stress_free_shorter_span_a5_change_m"] * 1e6:.2f} um, nothing.
 
+**In the model** the bow is `mechanism.frame_inward_m`, the bow at the links (the "inward at the
+links" column below; `--set frame_inward_m=1.23e-4` is 3 mm rails): each link keeps its as-cut
+length and clamp angles over the shorter span, solved along the whole path, so the links are
+compressed at d = 0 and a1 moves below it. It is 0, a rigid frame, by default: the paper gives
+no rail width, and fitted to the same data at 3-5 mm rails it changes what the model predicts
+as `docs/bowed_frame/validation.md` (`scripts/bowed_frame_report.py`) shows.
+
 Not part of the pre-stress effect, and not in the rigid-frame model either: the links' own compression
 at a5 ({at3["link_push_a5_n"] * 1e3:.0f} mN each) bows 3 mm rails {um(at3["outward_bow_from_links_m"])}
 outward, a compliance of the frame in series with the links. The effective link width was calibrated

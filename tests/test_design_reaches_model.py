@@ -21,7 +21,10 @@ SCENE_OF = {
 
 
 def _changed(path: str, value):
-    """Another valid value: 5 % more, the other switch or state, or an offset of 0.5 mm."""
+    """Another valid value: 5 % more, the other switch or state, or an offset of 0.5 mm (the
+    frame's bow: 50 um, about 4 mm rails)."""
+    if path == "mechanism.frame_inward_m":
+        return 50e-6
     if path == "membrane.breakdown_field_v_per_m":
         return 5e7  # a limit: below the 4 kV field of the run (about 8e7 V/m), so it must trip
     if isinstance(value, bool):
