@@ -10,10 +10,17 @@ measurements in :mod:`~bistable_robot.bench`, the fits to them and the fitted pa
 
 from importlib.metadata import version as _version
 
-from bistable_robot.design import RobotDesign, calibrated_design, load_design
-from bistable_robot.envs import register_envs as _register_envs
-from bistable_robot.errors import NoEquilibriumError, NoSolutionError, SimulationError
-from bistable_robot.mechanism import MechanismParams, mechanism_force
+# First, before any module that imports mujoco: MuJoCo reads MUJOCO_GL once, at its import, and a
+# headless process left at its GLFW default could never render (osmesa, else egl; a user's
+# MUJOCO_GL or a display is respected). Imports nothing heavy, loads no library.
+from bistable_robot.gl_backend import select_default_backend as _select_default_backend
+
+_select_default_backend()
+
+from bistable_robot.design import RobotDesign, calibrated_design, load_design  # noqa: E402
+from bistable_robot.envs import register_envs as _register_envs  # noqa: E402
+from bistable_robot.errors import NoEquilibriumError, NoSolutionError, SimulationError  # noqa: E402
+from bistable_robot.mechanism import MechanismParams, mechanism_force  # noqa: E402
 
 __version__ = _version("bistable-robot")
 

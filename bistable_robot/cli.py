@@ -220,17 +220,34 @@ def _run_overrides(args) -> dict:
 
 def _cmd_crawl(args) -> int:
     from bistable_robot.simulator import simulate
+    from bistable_robot.trajectory import check_trajectory_path, write_trajectory
 
+    if args.trajectory is not None:  # a wrong ending or an unwritable folder: before any work
+        check_trajectory_path(args.trajectory)
     progress = not args.no_progress and sys.stderr.isatty()
-    run = simulate(
-        args.scenario,
-        frequency=args.frequency,
-        cycles=args.cycles,
-        progress=progress,
-        design=_design(args),
-        **_run_overrides(args),
-    )
+    try:
+        run = simulate(
+            args.scenario,
+            frequency=args.frequency,
+            cycles=args.cycles,
+            progress=progress,
+            design=_design(args),
+            **_run_overrides(args),
+        )
+    except SimulationError as error:
+        partial = getattr(error, "partial_run", None)
+        if args.trajectory is None or partial is None:
+            raise
+        # Nothing computed is lost: the samples up to the failure, for diagnosing it.
+        write_trajectory(partial, args.trajectory, partial=True)
+        note = _trajectory_note(args.trajectory, partial, "partial: up to the failure")
+        print(f"error: {error}; {note}", file=sys.stderr)
+        return EXIT_FAILED
     summary = run.summary
+    note = None
+    if args.trajectory is not None:
+        write_trajectory(run, args.trajectory)
+        note = _trajectory_note(args.trajectory, run, "ends at the fall" if summary["fell"] else None)
     if args.json:
         print(json.dumps(summary))
     elif summary["fell"]:  # no crawl numbers to print: they are None
@@ -247,8 +264,49 @@ def _cmd_crawl(args) -> int:
     if summary["fell"]:  # a run that went wrong never exits 0
         settings = f"timestep {summary['timestep']:g} s, integrator {summary['integrator']}"
         message = f"error: t={summary['fell_at_s']:.6g} s: {summary['fell_reason']} ({settings})"
-        print(message, file=sys.stderr)
+        print(message + (f"; {note}" if note else ""), file=sys.stderr)
         return EXIT_FAILED
+    if note:  # with --json, stdout carries the JSON alone
+        print(note, file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def _trajectory_note(path, run, how: str | None) -> str:
+    """``trajectory FILE: N samples to t = T s`` and, for a failed run, ``how`` the file ends."""
+    end = f" to t={run.time_s[-1]:.6g} s" if len(run.time_s) else ""
+    return f"trajectory {path}: {len(run.time_s)} samples{end}" + (f" ({how})" if how else "")
+
+
+def _cmd_plot(args) -> int:
+    from pathlib import Path
+
+    from bistable_robot.trajectory import plot_trajectory
+
+    if not Path(args.file).is_file():
+        raise ValueError(f"FILE {args.file!r}: no such file (a trajectory of `crawl --trajectory`)")
+    print(f"wrote {plot_trajectory(args.file, args.output)}")
+    return 0
+
+
+def _cmd_view(args) -> int:
+    from bistable_robot.errors import NoDisplayError
+    from bistable_robot.viewer import view_gait
+
+    try:
+        result = view_gait(
+            args.scenario,
+            frequency=args.frequency,
+            design=_design(args),
+            seconds=args.seconds,
+            **_run_overrides(args),
+        )
+    except NoDisplayError as error:  # this machine cannot open a window: nothing was run
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if result["fell"]:
+        print(f"error: t={result['time_s']:.6g} s: {result['fell_reason']}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"viewer closed at t={result['time_s']:.6g} s simulated")
     return 0
 
 
@@ -427,12 +485,14 @@ def _cmd_render(args) -> int:
         fps=args.fps,
         camera=args.camera,
         plain=args.plain,
+        panel=args.panel,
         progress=not args.no_progress,
         design=_design(args),
         **_run_overrides(args),
     )
     print(
-        f"{result['frames']} frames {result['width']}x{result['height']} at {result['fps']:g} fps, "
+        f"{result['frames']} frames {result['video_width']}x{result['video_height']} "
+        f"at {result['fps']:g} fps, "
         f"rendered at {result['rendering_fps']:.1f} frames/s ({result['backend']}, camera "
         f"{result['camera']}): {result['output']}"
     )
@@ -449,8 +509,10 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
     render = subparsers.add_parser(
         "render",
         help="render an MP4 video of a gait run (headless)",
-        description="Run the crawling gait in a scenario and write an MP4 with the time, gait phase and "
-        "pad states drawn on each frame. Picks OSMesa or EGL when there is no display.",
+        description="Run the crawling gait in a scenario and write an MP4 of it: the links bent as solved, "
+        "the membrane's sectors coloured by their voltage, the pads by adhesion level, a millimetre ruler "
+        "with the front edge's trail, and the time, distance, voltages and pad states as text. "
+        "--panel adds time traces under the picture. Picks OSMesa or EGL when there is no display.",
     )
     render.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="scene to run")
     render.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
@@ -459,17 +521,32 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
         "-o", "--output", required=True, help="output file, ending in .mp4 (missing folders are created)"
     )
     render.add_argument(
-        "--width", type=_even_pixels, default=640, help="frame width in px, even (default 640)"
+        "--width",
+        type=_even_pixels,
+        default=640,
+        help="width of the 3-D view and the video in px, even (default 640)",
     )
     render.add_argument(
-        "--height", type=_even_pixels, default=480, help="frame height in px, even (default 480)"
+        "--height",
+        type=_even_pixels,
+        default=480,
+        help="height of the 3-D view in px, even (default 480); --panel adds half of it below "
+        "(480 -> a 720 px high video)",
     )
     render.add_argument("--fps", type=float, default=30.0, help="frames per simulated second (default 30)")
     render.add_argument(
-        "--camera", default=None, help="camera name (default: gap_side in gap-acrylic, else track)"
+        "--camera",
+        default=None,
+        help="fixed (default: frames the start and the expected travel, never moves), follow (keeps the "
+        "robot centred), or a camera of the scene by name (track, side; gap_side in gap-acrylic)",
     )
     render.add_argument(
         "--plain", action="store_true", help="no shadows or reflections (several times faster headless)"
+    )
+    render.add_argument(
+        "--panel",
+        action="store_true",
+        help="add time traces under the picture: shuttle displacement, frame position and the pad levels",
     )
     render.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_run_arguments(render)
@@ -711,9 +788,45 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design_arguments(crawl)
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     crawl.add_argument(
+        "--trajectory",
+        metavar="FILE.csv|FILE.npz",
+        help="also write the time series, one row per 1 ms sample, SI units in the column names "
+        "(time_s, frame_x_m, frame_vx_m_s, shuttle_u_m, shuttle_du_m_s, pad levels, commanded and actual "
+        "voltages *_v, mechanism_force_n, membrane_force_n); a run that fails writes its samples up to "
+        "the failure and still exits 3",
+    )
+    crawl.add_argument(
         "--no-progress", action="store_true", help="no progress bar (shown on a terminal's stderr otherwise)"
     )
     crawl.set_defaults(run=_cmd_crawl)
+
+    plot = sub.add_parser(
+        "plot",
+        help="draw a trajectory file (crawl --trajectory) to a PNG",
+        description="Stacked panels against time: frame position, shuttle displacement, pad levels, "
+        "voltages (commanded and reached) and the forces on the shuttle, units on the axes.",
+    )
+    plot.add_argument("file", metavar="FILE", help="a trajectory file, .csv or .npz")
+    plot.add_argument(
+        "-o", "--output", metavar="OUT.png", help="the PNG (default: FILE with .png, beside it)"
+    )
+    plot.set_defaults(run=_cmd_plot)
+
+    view = sub.add_parser(
+        "view",
+        help="watch the gait in MuJoCo's interactive viewer, in real time (needs a display)",
+        description="Opens MuJoCo's viewer on the scene and runs the Fig. 9c gait in real time until "
+        "the window is closed. Without a display (or under MUJOCO_GL=osmesa/egl) prints one line and "
+        "exits 2; exits 3 if the robot falls or the run diverges.",
+    )
+    view.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
+    view.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
+    view.add_argument(
+        "--seconds", type=float, help="stop the physics after this simulated time in s (default: never)"
+    )
+    _add_run_arguments(view)
+    _add_design_arguments(view)
+    view.set_defaults(run=_cmd_view)
 
     validate = sub.add_parser(
         "validate",

@@ -29,3 +29,8 @@ class SimulationError(RuntimeError):
 
     The message names the time (s), the step and the setting that failed.
     """
+
+
+class NoDisplayError(RuntimeError):
+    """A window was asked for (MuJoCo's viewer, ``render_mode="human"``) where none can open: no
+    display, or an offscreen ``MUJOCO_GL`` (osmesa, egl). The message, one line, says which."""

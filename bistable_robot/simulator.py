@@ -474,6 +474,37 @@ class Simulator:
         ref = self.pad.reference_voltage_v
         return tuple(v * ref for v in self.data.act[self._pad_act_slice][0::2].tolist())
 
+    def shuttle_forces_n(self) -> tuple[float, float]:
+        """``(membrane_force_n, mechanism_force_n)`` on the shuttle in the present state (N).
+
+        Both along +u: the membrane's force ``F_D`` at the sector voltages reached (0 without
+        the membrane), and the links' force ``F_M`` (0 without the links), so that the shuttle
+        actuator's force is ``membrane - mechanism``, what the per-step callback returns at this
+        state. Computed from the callback's own kernels on this simulator's data, touching
+        nothing: the callback is left as it is (its cost and every number it gives), and this
+        copy is tested equal to MuJoCo's ``actuator_force`` (tests/test_trajectory.py). Past
+        the shuttle stops the links' force is the held value, as in the callback; outside the
+        lookup range, where the callback raises at the next step, the stop's value.
+
+        Raises:
+            ValueError: The membrane's law refuses the state (a network at its locking limit),
+                as the callback would at the next step.
+        """
+        act = self.data.act
+        u = self.data.qpos[self._q].item()
+        a = self._act
+        membrane = 0.0
+        if self._membrane:
+            v_i, v_ii = act[a].item() * ACTUATOR_REFERENCE_V, act[a + 1].item() * ACTUATOR_REFERENCE_V
+            membrane, _ = self._kernel.force_and_rates(u, v_i, v_ii, act[self._xi].tolist())
+        if not self._links:
+            return membrane, 0.0
+        held = min(max(self._d_bonded + self._direction * u, self._d_stop_low), self._d_stop_high)
+        if self._loaded is None:
+            return membrane, self._direction * self._lookup.force_unchecked(held)
+        load = self._load_per_force * membrane
+        return membrane, self._direction * self._loaded.force_unchecked(held, load)
+
     def apply(self, voltages: Voltages) -> None:
         """Set the controls from the four voltages (V): nothing but ``data.ctrl``.
 
@@ -556,19 +587,50 @@ class Simulator:
 
 @dataclass(frozen=True)
 class Run:
-    """Time series of a gait run, sampled once per ``sample_every_s``, and its summary."""
+    """Time series of a gait run, sampled once per ``sample_every_s``, and its summary.
+
+    Sample k is the state after a physics step, at ``time_s[k]``; the commands are those that
+    step ran under; the forces are those of that state (what the callback returns at the next
+    step). Series are (n,) arrays or (n, m) arrays, SI units;
+    :mod:`bistable_robot.trajectory` writes them to a CSV or NPZ file.
+    """
 
     time_s: np.ndarray
+    """Simulated time (s)."""
     frame_x_m: np.ndarray
+    """Frame position along the crawl axis +x (m), world frame."""
     shuttle_u_m: np.ndarray
+    """Shuttle displacement from its bonded position, relative to the frame (m)."""
     pad_levels: np.ndarray
-    """(n, 3): front, middle, rear."""
+    """(n, 3): adhesion levels ``F_EA / F_EA(2.5 kV)`` (-), front, middle, rear."""
     summary: dict
+    frame_vx_m_s: np.ndarray
+    """Frame velocity along +x (m/s), world frame."""
+    shuttle_du_m_s: np.ndarray
+    """Shuttle velocity relative to the frame (m/s)."""
+    sector_commands_v: np.ndarray
+    """(n, 2): commanded voltages (V) of Sectors I and II."""
+    pad_commands_v: np.ndarray
+    """(n, 3): commanded voltages (V) of the front, middle and rear pads."""
+    sector_voltages_v: np.ndarray
+    """(n, 2): voltages (V) Sectors I and II have reached (the drive's charging and bleed)."""
+    pad_voltages_v: np.ndarray
+    """(n, 3): voltages (V) the front, middle and rear pads have reached."""
+    membrane_force_n: np.ndarray
+    """The membrane's (DEA's) force ``F_D`` on the shuttle along +u (N)."""
+    mechanism_force_n: np.ndarray
+    """The links' force ``F_M`` along +u (N): the shuttle actuator's force is
+    ``membrane_force_n - mechanism_force_n`` (:meth:`Simulator.shuttle_forces_n`)."""
 
+
+_SERIES = 20
+"""Numbers per sample of a :class:`Run`: time, x, u, 3 levels, vx, du, 5 commands, 5 voltages,
+2 forces."""
 
 MAX_SAMPLES = 5_000_000
-"""Most time-series samples a run keeps (about 250 bytes each in memory): 5000 s simulated at
-the default 1 ms sampling."""
+"""Most time-series samples a run keeps: 5000 s simulated at the default 1 ms sampling. Each
+takes 160 bytes (the :class:`Run`'s 20 float64 numbers, kept in one buffer sized for the whole
+run up front), so 0.8 GB at most."""
 
 
 def _checked_controller(controller: Callable) -> Callable[[float, Simulator], Voltages]:
@@ -698,7 +760,20 @@ def simulate(
         ``fell_reason`` the test's sentence (None when it did not fall), and the per-cycle
         crawl numbers, which would describe a fall, are None: ``speed_mm_s``, ``stride_mm``,
         ``shuttle_stroke_mm``, ``crossed``, ``slid_back`` and ``max_slip_mm``. The time
-        series then end at the fall.
+        series then end at the fall (at the last sample before it).
+
+        The time series (:class:`Run`'s fields) are read after the step that ends at each sample
+        time and never written back, so they change no simulated number; recording them costs
+        about 40 us a sample (the forces from the callback's kernels, :meth:`Simulator.shuttle_forces_n`),
+        a few per cent of a run at the default 1 ms sampling.
+
+    Raises:
+        SimulationError: The run diverged (:meth:`Simulator.step`, :meth:`Simulator.check_warnings`,
+            a frame sunk into the substrate). Its ``partial_run`` attribute is the :class:`Run` of
+            the samples up to the failure, with the summary ``scenario``, ``frequency_hz``,
+            ``partial`` (True), ``error`` (the message), ``cycles``, ``timestep``, ``integrator``
+            and ``overrides``.
+        ValueError: Bad input, before anything runs, or a controller's bad return.
     """
     if not (isinstance(sample_every_s, int | float) and math.isfinite(sample_every_s) and sample_every_s > 0):
         raise ValueError(f"sample_every_s={sample_every_s!r} must be a finite number of seconds > 0")
@@ -725,33 +800,56 @@ def simulate(
         gap = _Gap.of(sim) if scenario == "gap-acrylic" else None
         touched_ceiling = False
         every = max(1, round(sample_every_s / dt))
-        times, xs, us, levels, cycle_x, strokes = [], [], [], [], [sim.frame_x_m], []
+        steps = np.diff([0, *cycle_ends])
+        # One float64 buffer for every series, sized for the whole run (a sample per `every`
+        # steps of each cycle, from its first): 160 bytes a sample, no per-sample objects.
+        buffer = np.empty((_SERIES, int(np.sum(-(-steps // every)))))
+        n = 0
+        cycle_x, strokes = [sim.frame_x_m], []
         fell, fell_at_s = None, None  # why and when the robot left the substrate
-        for cycle, end in enumerate(cycle_ends):
-            lo, hi = math.inf, -math.inf
-            for k in range(end - (cycle_ends[cycle - 1] if cycle else 0)):
-                sim.step(controller(sim.data.time, sim))
-                u = sim.shuttle_u_m
-                lo, hi = min(lo, u), max(hi, u)
-                if k % every == 0:
-                    times.append(sim.data.time)
-                    xs.append(sim.frame_x_m)
-                    us.append(u)
-                    levels.append(sim.pad_levels)
-                    if gap is not None:
-                        touched_ceiling = touched_ceiling or gap.touched(sim.data)
-                # Every step: a robot off its substrate (fallen, flipped, slid off) is not
-                # crawling, and simulating its fall any longer is wasted time.
-                fell = sim.off_substrate()
+        try:
+            for cycle, end in enumerate(cycle_ends):
+                lo, hi = math.inf, -math.inf
+                for k in range(end - (cycle_ends[cycle - 1] if cycle else 0)):
+                    voltages = controller(sim.data.time, sim)
+                    sim.step(voltages)
+                    u = sim.shuttle_u_m
+                    lo, hi = min(lo, u), max(hi, u)
+                    if k % every == 0:
+                        buffer[:, n] = _sample(sim, u, voltages)
+                        n += 1
+                        if gap is not None:
+                            touched_ceiling = touched_ceiling or gap.touched(sim.data)
+                    # Every step: a robot off its substrate (fallen, flipped, slid off) is not
+                    # crawling, and simulating its fall any longer is wasted time.
+                    fell = sim.off_substrate()
+                    if fell is not None:
+                        fell_at_s = float(sim.data.time)
+                        break
+                sim.check_warnings()
                 if fell is not None:
-                    fell_at_s = float(sim.data.time)
                     break
-            sim.check_warnings()
-            if fell is not None:
-                break
-            cycle_x.append(sim.frame_x_m)
-            strokes.append(hi - lo)
-            bar.update(gait.period_s)
+                cycle_x.append(sim.frame_x_m)
+                strokes.append(hi - lo)
+                bar.update(gait.period_s)
+        except SimulationError as error:
+            # The samples up to the failure are what a researcher diagnosing it needs.
+            error.partial_run = _run_of(
+                buffer,
+                n,
+                {
+                    "scenario": scenario,
+                    "frequency_hz": frequency,
+                    "partial": True,
+                    "error": str(error),
+                    "cycles": int(cycles),
+                    "timestep": dt,
+                    "integrator": sim.settings_text().rsplit(" ", 1)[1],
+                    "overrides": dict(overrides),
+                },
+            )
+            raise
+        times, xs = buffer[0, :n], buffer[1, :n]
         # A fallen robot's per-cycle crawl numbers would describe its fall: None instead.
         advance = None if fell else np.diff(cycle_x)[1:]
         summary = {
@@ -782,4 +880,57 @@ def simulate(
             "design_changes": sim.design.changes_from(calibrated_design()),
             "design_sha256": sim.design.digest,
         }
-    return Run(np.array(times), np.array(xs), np.array(us), np.array(levels), summary)
+    return _run_of(buffer, n, summary)
+
+
+def _sample(sim: Simulator, u: float, voltages: Voltages) -> tuple:
+    """One sample of a :class:`Run` after a step (the order of :func:`_run_of`)."""
+    try:
+        forces = sim.shuttle_forces_n()
+    except (ValueError, ArithmeticError):
+        # The state left the membrane law's domain: the next step's callback raises the
+        # SimulationError; a sample must not change how (or whether) the run fails.
+        forces = (math.nan, math.nan)
+    sector_i, sector_ii, outer, middle = voltages  # front and rear pads share one supply
+    data, a, ref = sim.data, sim._act, sim.pad.reference_voltage_v
+    # The readings of Simulator's properties, with MjData's arrays read once each.
+    act, qvel = data.act, data.qvel
+    pads = act[sim._pad_act_slice].tolist()  # (voltage / reference, level) per pad
+    return (
+        data.time,
+        sim.frame_x_m,
+        u,
+        *pads[1::2],
+        qvel[sim._frame_vx].item(),
+        qvel[sim._dq].item(),
+        sector_i,
+        sector_ii,
+        outer,
+        middle,
+        outer,
+        act[a].item() * ACTUATOR_REFERENCE_V,
+        act[a + 1].item() * ACTUATOR_REFERENCE_V,
+        *(v * ref for v in pads[0::2]),
+        *forces,
+    )
+
+
+def _run_of(buffer: np.ndarray, n: int, summary: dict) -> Run:
+    """The :class:`Run` of the first ``n`` samples of ``buffer`` (rows in :func:`_sample`'s order)."""
+    if n < buffer.shape[1]:  # a run cut short: keep only what it sampled
+        buffer = buffer[:, :n].copy()
+    return Run(
+        time_s=buffer[0],
+        frame_x_m=buffer[1],
+        shuttle_u_m=buffer[2],
+        pad_levels=buffer[3:6].T,
+        summary=summary,
+        frame_vx_m_s=buffer[6],
+        shuttle_du_m_s=buffer[7],
+        sector_commands_v=buffer[8:10].T,
+        pad_commands_v=buffer[10:13].T,
+        sector_voltages_v=buffer[13:15].T,
+        pad_voltages_v=buffer[15:18].T,
+        membrane_force_n=buffer[18],
+        mechanism_force_n=buffer[19],
+    )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import atexit
 import math
+import time
 import weakref
 
 import gymnasium as gym
@@ -22,7 +23,7 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from bistable_robot.design import RobotDesign
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
-from bistable_robot.render import choose_gl_backend
+from bistable_robot.gl_backend import choose_gl_backend, viewer_unavailable_reason
 from bistable_robot.scenes import SimSettings, run_inputs
 from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
     ACTUATOR_REFERENCE_V,
@@ -34,6 +35,7 @@ from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits,
     Simulator,
     scene_path,
 )
+from bistable_robot.viewer import require_viewer
 
 ACTION_SCALE_V = (ACTUATOR_REFERENCE_V, ACTUATOR_REFERENCE_V, 2500.0, 2500.0)
 
@@ -144,16 +146,21 @@ class CrawlerEnv(MujocoEnv):
         max_episode_seconds: Episode length (s) before truncation; None for no internal limit.
         energy_cost_weight: Weight of the voltage cost (mm per unit squared action per s).
         phase_frequency_hz: ``f_ref`` of the phase clock in the observation (Hz).
-        render_mode: None, "rgb_array" or "depth_array" (offscreen). MuJoCo reads its GL
-            backend once, at ``import mujoco``: a headless process must set ``MUJOCO_GL`` or call
-            :func:`bistable_robot.render.choose_gl_backend` before that import, else the
-            constructor raises RuntimeError.
+        render_mode: None, "rgb_array" or "depth_array" (offscreen), or "human": MuJoCo's
+            interactive viewer (``mujoco.viewer.launch_passive``), synced after every step and
+            reset and paced to real time. MuJoCo reads its GL backend once, at ``import
+            mujoco``; ``import bistable_robot`` picks osmesa (or egl) on a headless machine
+            first, and a process that imported ``mujoco`` before with a backend that cannot
+            render gets a RuntimeError here. "human" needs a display and an on-screen backend:
+            without (no ``DISPLAY``/``WAYLAND_DISPLAY``, or ``MUJOCO_GL`` osmesa or egl) the
+            constructor raises :class:`~bistable_robot.errors.NoDisplayError`, one line saying
+            which, and an instance's ``metadata["render_modes"]`` leaves "human" out.
         width, height: Frame size (pixels).
         camera_name: A camera of the model: "track" (follows the robot from above and
             behind) or "side"; the gap scene adds "gap_side".
     """
 
-    metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 100}  # noqa: RUF012
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}  # noqa: RUF012
 
     def __init__(
         self,
@@ -177,10 +184,13 @@ class CrawlerEnv(MujocoEnv):
         if render_mode is not None:
             if render_mode not in self.metadata["render_modes"]:
                 raise ValueError(f"render_mode={render_mode!r}; allowed: {self.metadata['render_modes']}")
-            # MuJoCo fixes its GL backend at import (FIELD_NOTES 3.10): fail here with a clear
-            # message (set MUJOCO_GL, or call choose_gl_backend() before importing mujoco)
-            # rather than with a FatalError at the first render.
-            choose_gl_backend()
+            if render_mode == "human":  # a window: fail here, in one line, where none can open
+                require_viewer("render_mode='human'")
+            else:
+                # MuJoCo fixes its GL backend at import (FIELD_NOTES 3.10): fail here with a clear
+                # message (set MUJOCO_GL, or call choose_gl_backend() before importing mujoco)
+                # rather than with a FatalError at the first render.
+                choose_gl_backend()
         positives = (("control_period_s", control_period_s), ("phase_frequency_hz", phase_frequency_hz))
         for name, value in positives:
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
@@ -204,8 +214,18 @@ class CrawlerEnv(MujocoEnv):
                 raise ValueError(
                     f"control_period_s={control_period_s!r} must be a whole number of timesteps ({dt:g} s)"
                 )
-            # Per instance: gymnasium asserts render_fps == round(1 / dt) for this env's dt.
-            self.metadata = {**type(self).metadata, "render_fps": round(1.0 / (frame_skip * dt))}
+            # Per instance: gymnasium asserts render_fps == round(1 / dt) for this env's dt; and
+            # "human" is declared only where a window can open, because check_env makes one env
+            # per declared mode (the class keeps it, so gym.make routes "human" here, not to
+            # gymnasium's pygame wrapper).
+            modes = type(self).metadata["render_modes"]
+            if viewer_unavailable_reason() is not None:
+                modes = [mode for mode in modes if mode != "human"]
+            self.metadata = {
+                **type(self).metadata,
+                "render_modes": modes,
+                "render_fps": round(1.0 / (frame_skip * dt)),
+            }
             super().__init__(
                 str(scene_path(scenario)),
                 frame_skip,
@@ -283,15 +303,39 @@ class CrawlerEnv(MujocoEnv):
 
     def render(self):
         """The frame of ``render_mode``: an (height, width, 3) uint8 image, or an (height, width)
-        float32 depth map (MuJoCo's normalised depth buffer, 0 near, 1 far)."""
+        float32 depth map (MuJoCo's normalised depth buffer, 0 near, 1 far); in "human" mode the
+        viewer window is updated (opened at the first call) and None returned."""
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; make the env with render_mode set")
+            return None
+        if self.render_mode == "human":
+            self._render_human()
             return None
         # gymnasium's MujocoRenderer makes its GL context current only when it holds two
         # viewers: with two envs rendering in one process, each render would otherwise draw
         # into the context of whichever was made or used last (measured: blank frames).
         self.mujoco_renderer._get_viewer(self.render_mode).make_context_current()
         return self.mujoco_renderer.render(self.render_mode)
+
+    _viewer = None  # the passive viewer of render_mode "human", opened at the first render
+    _viewer_clock = None  # (wall time, sim time) the real-time pacing counts from
+
+    def _render_human(self) -> None:
+        """Open MuJoCo's passive viewer on this env's model and data (once), wait until the wall
+        clock has caught up with the simulated time (real time), and show the present state."""
+        self._require_open()
+        if self._viewer is None:
+            import mujoco.viewer
+
+            self._viewer = mujoco.viewer.launch_passive(self.model, self.data)
+        now = time.perf_counter()
+        if self._viewer_clock is None or self.data.time < self._viewer_clock[1]:  # opened, or reset
+            self._viewer_clock = (now, self.data.time)
+        wall_0, sim_0 = self._viewer_clock
+        ahead = (self.data.time - sim_0) - (now - wall_0)
+        if ahead > 0.0:
+            time.sleep(ahead)
+        self._viewer.sync()
 
     # --- step ---------------------------------------------------------------------------------
 
@@ -345,6 +389,8 @@ class CrawlerEnv(MujocoEnv):
             info["x_velocity"] = float(self._last_obs[1]) * 1e-3
             info["shuttle_u"] = float(self._last_obs[2]) * 1e-3
             info["error"] = error
+        if self.render_mode == "human":
+            self.render()
         return obs, progress + energy, bool(terminated), bool(truncated), info
 
     # --- observation, info, termination --------------------------------------------------------
@@ -400,6 +446,9 @@ class CrawlerEnv(MujocoEnv):
         modules it needs are gone, and print tracebacks (FIELD_NOTES 3.10)."""
         _OPEN_ENVS.discard(self)
         self._closed = True
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
         renderer = getattr(self, "mujoco_renderer", None)
         if renderer is not None:
             renderer.close()

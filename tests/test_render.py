@@ -71,7 +71,7 @@ def test_two_second_video_renders_and_decodes(tmp_path):
     result = json.loads(_run(code).stdout.splitlines()[-1])
     assert result["frames"] == 20
     assert (result["width"], result["height"], result["fps"], result["seconds"]) == (160, 120, 10.0, 2.0)
-    assert result["camera"] == "track"
+    assert result["camera"] == "fixed"
     assert result["output"] == str(output)
     assert result["rendering_fps"] == pytest.approx(20 / result["wall_s"])
     assert result["draw_fps"] >= result["rendering_fps"] > 0.0
@@ -112,7 +112,7 @@ def test_cli_command_prints_one_summary_line_and_rejects_a_bad_camera(tmp_path):
     summary, status = lines[-2], lines[-1]
     assert status == "exit 0"
     assert summary.startswith("4 frames 64x48 at 10 fps, rendered at ")
-    assert "camera gap_side" in summary
+    assert "camera fixed" in summary
     assert summary.endswith(str(output))
     assert _decode(output).shape == (4, 48, 64, 3)
 
@@ -173,6 +173,8 @@ GOOD = {"frequency": 1.0, "seconds": 1.0, "output": "x.mp4", "width": 160, "heig
         ("fps", 0, "> 0"),
         ("fps", math.inf, "finite"),
         ("output", "x.avi", "ending in .mp4"),
+        ("panel", 1, "True or False"),
+        ("camera", 3, "a camera name of the scene"),
     ],
 )
 def test_bad_input_raises_value_error_naming_it(name, value, allowed):
@@ -181,3 +183,194 @@ def test_bad_input_raises_value_error_naming_it(name, value, allowed):
     message = str(caught.value)
     assert message.startswith(f"{name}={value!r}")
     assert allowed in message
+
+
+# --- what the pictures show ---------------------------------------------------------------------
+
+
+def test_link_centreline_ends_where_the_solution_was_solved_for():
+    # Independent of the drawing: the guided end the mechanism asked the beam solver for
+    # (mechanism._target), against the end of the integrated centreline. 65 points: the
+    # trapezoid rule of beam.link_shape is within 3e-4 L there, tension boundary layers included.
+    from bistable_robot import drawing, mechanism
+    from bistable_robot.design import calibrated_design
+
+    params = calibrated_design().mechanism
+    displacements = np.linspace(-0.1e-3, 7.3e-3, 13)  # past a1 (tension) to past a5 (taut)
+    path = mechanism.stable_path(displacements, params, axial_stretch=True)
+    length = params.link_length_m
+    for d, solution in zip(displacements, path.solutions, strict=True):
+        line = drawing.link_centreline_m(solution, params, 65)
+        assert np.allclose(line[0], 0.0, atol=1e-15)
+        target = length * np.array(mechanism._target(float(d), params))
+        assert np.hypot(*(line[-1] - target)) < 3e-4 * length, (d, solution.branch)
+    with pytest.raises(ValueError, match="n=1 is not allowed"):
+        drawing.link_centreline_m(path.solutions[0], params, 1)
+
+
+def test_link_frame_ends_stay_on_the_frame_while_the_shuttle_moves():
+    from bistable_robot import drawing
+    from bistable_robot.design import calibrated_design
+
+    actuator = calibrated_design().bidea()
+    shapes = drawing.LinkShapes.solve(actuator, (-1e-3, 6.3e-3), points=9)
+    ends = np.array([shapes.links_at(u)[:, -1] for u in np.linspace(-1e-3, 6.3e-3, 9)])
+    # Each frame end within 20 um of where it was at the first displacement (the 65-point
+    # integration, 3e-4 L, on each end: 13 um), on the frame's inner edge y = +-25 mm.
+    assert np.abs(ends - ends[0]).max() < 20e-6
+    assert np.allclose(np.abs(ends[0, :, 1]), 0.025, atol=20e-6)
+    # The guided ends ride with the shuttle, at its corners.
+    u = 2e-3
+    guided = shapes.links_at(u)[:, 0]
+    assert np.allclose(np.abs(guided[:, 1]), 0.004)
+    assert np.allclose(np.sort(guided[:, 0]), u + np.repeat(shapes.link_x_m, 2))
+    with pytest.raises(ValueError, match="u_range_m="):
+        drawing.LinkShapes.solve(actuator, (1e-3, 0.0))
+
+
+def test_sector_triangles_cover_the_sectors_area():
+    from bistable_robot import drawing
+
+    # Straight links across: each sector is the rectangle from the shuttle's edge to the frame's
+    # (the strips between the links aside), (25 - 4 - u) mm by 50 mm for Sector I.
+    y = np.linspace(0.004, 0.025, 5)
+    u = 1e-3
+    links = np.array([[(u + x, s * v) for v in y] for s in (1.0, -1.0) for x in (-0.004, 0.004)])
+    sector_i, sector_ii = drawing.sector_triangles(links, u, 0.004, 0.025)
+
+    def area(tri):
+        a, b = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        return 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum()
+
+    assert area(sector_i) == pytest.approx((0.025 - 0.004 - u) * 0.05)
+    assert area(sector_ii) == pytest.approx((0.025 - 0.004 + u) * 0.05)
+
+
+def test_colours_follow_voltage_and_level():
+    from bistable_robot import drawing
+
+    assert np.allclose(drawing.pad_rgba(0.0), drawing.PAD_OFF_RGBA)
+    assert np.allclose(drawing.pad_rgba(1.0), drawing.PAD_ON_RGBA)
+    assert np.allclose(drawing.pad_rgba(2.0), drawing.PAD_ON_RGBA)  # levels above 1 saturate
+    assert np.allclose(drawing.sector_rgba(4000.0), drawing.SECTOR_ON_RGBA)
+    assert drawing.sector_rgba(2000.0)[3] > drawing.SECTOR_OFF_RGBA[3]
+
+
+def test_ruler_ticks_every_millimetre_longer_every_ten():
+    from bistable_robot import drawing
+
+    ticks = drawing.ruler_ticks(-0.0123, 0.0101)
+    assert len(ticks) == 23
+    assert ticks[0][0] == pytest.approx(-0.012) and ticks[-1][0] == pytest.approx(0.010)
+    ranks = {round(x * 1e3): rank for x, rank in ticks}
+    assert (ranks[-10], ranks[-5], ranks[0], ranks[3], ranks[10]) == (2, 1, 2, 0, 2)
+    with pytest.raises(ValueError, match="start < stop"):
+        drawing.ruler_ticks(0.01, 0.0)
+
+
+_STILLS = """
+import json
+from bistable_robot.render import choose_gl_backend
+choose_gl_backend()
+import mujoco
+import numpy as np
+from bistable_robot.render import FrameRenderer
+from bistable_robot.simulator import Simulator
+
+out = {}
+with Simulator("horizontal-acrylic") as sim:
+    model, data = sim.model, sim.data
+    q = model.jnt_qposadr[model.joint("shuttle_slide").id]
+    front_level = model.actuator("pad_front_adhesion").actadr[0] + 1
+    eq = sim.actuator.equilibria
+    # u at a mechanism displacement d: d = d_bonded + direction * u (bidea).
+    u_a1 = (eq["a1_m"] - sim.actuator.bonded_displacement_m) / sim.actuator.direction
+    with FrameRenderer(sim, width=320, height=240, camera="fixed", plain=True) as picture:
+        def still(u, level):
+            sim.reset()
+            data.qpos[q] = u
+            data.act[front_level] = level
+            mujoco.mj_forward(model, data)
+            return picture.render().astype(float)
+        a5, a1 = still(0.0, 0.0), still(u_a1, 0.0)
+        lit = still(0.0, 1.0)
+        # The links' region: every drawn link point of both states, in pixels, and a margin.
+        points = [picture._world(picture.shapes.links_at(u), 1e-3).reshape(-1, 3) for u in (0.0, u_a1)]
+        cols, rows = picture.project(np.concatenate(points)).T
+        box = (
+            slice(int(rows.min()) - 3, int(rows.max()) + 4),
+            slice(int(cols.min()) - 3, int(cols.max()) + 4),
+        )
+        # Far from the links: the substrate's far corner (top left, beyond the overlay-free image).
+        far = (slice(0, 20), slice(0, 40))
+        pad = picture.project([data.site_xpos[model.site("frame_front").id] + [0.008, 0.0, 0.0]])[0]
+        c, r = int(round(pad[0])), int(round(pad[1]))
+        out = {
+            "u_a1": u_a1,
+            "box": [box[0].start, box[0].stop, box[1].start, box[1].stop],
+            "links_diff": float(np.abs(a5[box] - a1[box]).mean()),
+            "far_diff": float(np.abs(a5[far] - a1[far]).max()),
+            "pad_off": a5[r - 1:r + 2, c - 1:c + 2].mean(axis=(0, 1)).tolist(),
+            "pad_on": lit[r - 1:r + 2, c - 1:c + 2].mean(axis=(0, 1)).tolist(),
+        }
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def stills():
+    """Frames of horizontal-acrylic at a5 and a1 and with the front pad at level 0 and 1."""
+    return json.loads(_run(_STILLS).stdout.splitlines()[-1])
+
+
+def test_links_region_differs_between_the_stable_states(stills):
+    # a5 is the bonded state (u = 0); a1, the as-cut state, is a whole snap (6.2 mm) away, the
+    # links straight instead of bent and the shuttle moved: a mean change of more than 10 grey
+    # levels over the links' bounding box. Far from the links nothing changes (no shadows).
+    assert stills["u_a1"] > 5e-3
+    rows, cols = stills["box"][1] - stills["box"][0], stills["box"][3] - stills["box"][2]
+    assert 10 < rows < 240 and 10 < cols < 320
+    assert stills["links_diff"] > 10.0
+    assert stills["far_diff"] == 0.0
+
+
+def test_pad_colour_follows_its_adhesion_level(stills):
+    # The front pad 8 mm ahead of the frame's edge (no membrane over it): grey at level 0
+    # (PAD_OFF_RGBA, lit), orange at level 1: red well above blue.
+    red_off, _, blue_off = stills["pad_off"]
+    red_on, _, blue_on = stills["pad_on"]
+    assert abs(red_off - blue_off) < 30
+    assert red_on - blue_on > 100
+
+
+def test_panel_image_size_and_it_advances():
+    from bistable_robot.render import Panel, panel_rows
+
+    assert panel_rows(480) == 240 and panel_rows(120) == 60 and panel_rows(48) == 24
+    panel = Panel(320, 160, seconds=2.0, u_range_mm=(-1.0, 6.0), x_range_mm=(-1.0, 5.0))
+    first = panel.image(0.0, 0.0, 0.0, (0.0, 0.0, 0.0))
+    for k in range(1, 20):
+        last = panel.image(0.1 * k, 5.0 * (k > 10), 0.5 * k, (1.0, 0.0, 1.0))  # x leaves its axis
+    assert first.shape == last.shape == (160, 320, 3) and last.dtype == np.uint8
+    assert np.abs(first.astype(int) - last).sum() > 0
+    low, high = panel.axes[1].get_ylim()
+    assert low <= 0.0 and high >= 9.5
+
+
+def test_video_with_panel_stacks_it_under_the_view(tmp_path):
+    output = tmp_path / "panel.mp4"
+    code = (
+        "import json\n"
+        "from bistable_robot.render import choose_gl_backend, render_video\n"
+        "choose_gl_backend()\n"
+        f"r = render_video('vertical-acrylic', frequency=2.0, seconds=0.5, output={str(output)!r},\n"
+        "                 width=160, height=120, fps=10, plain=True, panel=True, progress=False)\n"
+        "print(json.dumps(r))\n"
+    )
+    result = json.loads(_run(code).stdout.splitlines()[-1])
+    assert (result["width"], result["height"], result["panel_rows"]) == (160, 120, 60)
+    assert (result["video_width"], result["video_height"], result["camera"]) == (160, 180, "fixed")
+    frames = _decode(output)
+    assert frames.shape == (5, 180, 160, 3)
+    # The panel is matplotlib's white figure: its rows are mostly white, the view's are not.
+    assert np.median(frames[:, 125:]) > 200
