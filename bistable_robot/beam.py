@@ -52,10 +52,6 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
-from scipy.linalg import eigh, null_space
-from scipy.optimize import brentq, least_squares, root
-from scipy.special import ellipj, ellipkinc, elliprd, elliprf
 
 from ._checks import require_finite, require_positive
 from .errors import NoSolutionError
@@ -178,8 +174,19 @@ def _moduli(v, ops=_ARRAY):
     return ops.where(v > 0, small * big, big), ops.where(v > 0, big, small * big)
 
 
+@functools.cache
+def _carlson():
+    """scipy.special's ``(elliprf, elliprd)``, imported on the first call: a process that finds
+    its tables in the disk cache never imports scipy.special. A function-level import in the
+    callers below would cost a microsecond on each of their thousands of calls per table."""
+    from scipy.special import elliprd, elliprf
+
+    return elliprf, elliprd
+
+
 def _complete(k, kc):
     """Complete integrals ``K(k), E(k)`` from Carlson's forms (accurate as ``kc -> 0``)."""
+    elliprf, elliprd = _carlson()
     rf = elliprf(0.0, kc * kc, 1.0)
     return rf, rf - k * k / 3.0 * elliprd(0.0, kc * kc, 1.0)
 
@@ -193,6 +200,7 @@ def _quarter_integrals(eps, k, kc, ops=None):
     ``tan(chi) = tan(eps)/kc`` turns them into ``F(chi)`` and ``E(chi) - k**2 cos(eps)
     sin(chi)`` with every Carlson argument formed without cancellation.
     """
+    elliprf, elliprd = _carlson()
     ops = ops or _ops(eps, k, kc)
     n = ops.rint(eps / math.pi)
     r = eps - n * math.pi
@@ -212,6 +220,7 @@ def _quarter_integrals(eps, k, kc, ops=None):
 def _quarter_f(eps, k, kc, ops=None):
     """``G`` of :func:`_quarter_integrals` alone (same operations: no ``elliprd`` and no
     ``E``), for the inversions that need only the arc length."""
+    elliprf = _carlson()[0]
     ops = ops or _ops(eps, k, kc)
     n = ops.rint(eps / math.pi)
     r = eps - n * math.pi
@@ -283,6 +292,7 @@ def _end_xy(v: float, w: float, sign: float, rho: float) -> tuple[float, float]:
     roundoff), without the array dispatch, the other outputs, and the complete integrals
     that only a half-width past ``pi/2`` needs.
     """
+    elliprf, elliprd = _carlson()
     small = math.exp(-abs(max(v, _V_MIN)))
     big = 1.0 / math.sqrt(1.0 + small * small)
     k, kc = (small * big, big) if v > 0 else (big, small * big)
@@ -347,6 +357,9 @@ def two_inflection_solution(x: float, y: float, rho: float = 0.0) -> LinkSolutio
     Returns:
         The solution, or None where this branch has no shape.
     """
+    from scipy.optimize import brentq
+
+    elliprf, elliprd = _carlson()
     chord = math.hypot(x, y)
     # 1 - chord without cancellation, so that tiny displacements keep their digits.
     deficit = ((1.0 - x) * (1.0 + x) - y * y) / (1.0 + chord)
@@ -486,6 +499,8 @@ def point_symmetric_solution(
     Returns:
         The solution, or None if neither iteration converged.
     """
+    from scipy.optimize import least_squares, root
+
     sign = _SIGNS[branch]
     z0 = np.array(guess, dtype=float)
     with np.errstate(all="ignore"):
@@ -569,6 +584,7 @@ def _beam_column_force(x: float, y: float, rho: float) -> tuple[float, float] | 
     Returns:
         The pair, or None if no axial load in that range reaches ``x``.
     """
+    from scipy.optimize import brentq
 
     def state(n):
         eps = rho * n
@@ -602,6 +618,8 @@ def _seeds_from_force(alpha: float, psi: float, branch: str) -> list[tuple[float
     by ``brentq``. Unlike :func:`seed_from_loads` it needs no end moment, whose estimate
     cancels in ``kc**2`` for a link under strong tension (where ``v ~ -sqrt(alpha)/2``).
     """
+    from scipy.optimize import brentq
+
     c = _SIGNS[branch] * math.cos(0.5 * psi)
     s2 = math.sin(0.5 * psi) ** 2
     root_alpha = math.sqrt(alpha)
@@ -729,6 +747,8 @@ def link_equilibria(
 
 def _shape_terms(sol: LinkSolution, s: np.ndarray):
     """``k sin(phi(s))`` and ``D(phi(s))`` at arc lengths ``s`` (in ``L_e``)."""
+    from scipy.special import ellipj, ellipkinc
+
     root_alpha = math.sqrt(sol.alpha)
     if sol.branch == "C":
         m = sol.k * sol.k  # C never reaches k -> 1 (k < 0.909), so ellipj is accurate
@@ -749,6 +769,8 @@ def _centred_offset(target, w, k, kc):
     below 1) use a bracketed Newton on ``eps`` seeded by ``ellipj``, which itself rounds
     ``m`` to 1 for ``kc < 1e-8`` and returns NaN for large arguments.
     """
+    from scipy.special import ellipj
+
     t = np.abs(target)
     if w < 0.5 * np.pi - 0.01:
         z_max = np.arcsinh(np.tan(w) / kc)
@@ -785,6 +807,8 @@ def link_shape(sol: LinkSolution, n: int = 201) -> dict[str, np.ndarray]:
     Returns:
         Dict with ``s``, ``theta`` (rad), ``x``, ``y`` (all lengths in ``L_e``).
     """
+    from scipy.integrate import cumulative_trapezoid
+
     s = np.linspace(0.0, 1.0, n)
     ks, d = _shape_terms(sol, s)
     theta = sol.psi - 2.0 * np.arctan2(d, ks)
@@ -836,6 +860,8 @@ def stability_margin(sol: LinkSolution, modes: int = 24) -> float:
     Returns:
         The eigenvalue (nondimensional, ``EI/L**3`` per unit ``eta**2``).
     """
+    from scipy.linalg import eigh, null_space
+
     panels = max(5, math.ceil(6.0 * math.sqrt(sol.alpha) / 32))  # >= 6 nodes per 1/sqrt(alpha)
     s, wq = _gauss_nodes(panels)
     ks, d = _shape_terms(sol, s)

@@ -36,14 +36,15 @@ mechanism acts as a rigid stop: the resisting force is :data:`STOP_FORCE_N`.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
+import sys
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import brentq
 
-from bistable_robot import dea
+from bistable_robot import beam, dea, disk_cache, mechanism
 from bistable_robot._checks import require_positive
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
@@ -201,8 +202,8 @@ class BiDEA:
         several kN/m stiff, so the simulator replaces them beyond this point by joint limits.
         """
         force = require_positive("force_n", force_n)
+        bonded = self.bonded_displacement_m  # the equilibria first: a mechanism that is not bi-stable says so
         low, high = self.lookup.displacement_range
-        a5 = self.equilibria["a5_m"]
         # F_M(d) < 0 pulls the shuttle back toward a1 for d < 0; F_M > 0 past a5 resists it.
         if not (self.lookup.force(low) <= -force and self.lookup.force(high) >= force):
             raise ValueError(
@@ -214,20 +215,52 @@ class BiDEA:
                     force,
                 )
             )
-        d_low = brentq(lambda d: self.lookup.force(d) + force, low, 0.0)
-        d_high = brentq(lambda d: self.lookup.force(d) - force, a5, high)
-        ends = sorted(
-            (
-                (d_low - self.bonded_displacement_m) * self.direction,
-                (d_high - self.bonded_displacement_m) * self.direction,
-            )
+        d_low, d_high = _link_stops(
+            self.mechanism, self.lookup_points, self.axial_stretch, self.lookup_interpolation, force
         )
+        ends = sorted(((d_low - bonded) * self.direction, (d_high - bonded) * self.direction))
         return ends[0], ends[1]
 
 
 @functools.lru_cache(maxsize=16)
-def _equilibria(mechanism: MechanismParams, axial_stretch: bool) -> dict:
-    return equilibria(mechanism, axial_stretch=axial_stretch)
+def _equilibria(params: MechanismParams, axial_stretch: bool) -> dict:
+    """:func:`~bistable_robot.mechanism.equilibria`, from the disk cache or computed (and kept)."""
+    inputs = (dataclasses.astuple(params), axial_stretch)
+    path = disk_cache.cache_path("equilibria", inputs, (beam, mechanism), ".json")
+
+    def made(kept: dict) -> dict:
+        changes = tuple((float(d), str(before), str(after)) for d, before, after in kept["branch_changes"])
+        return {key: float(value) for key, value in kept.items() if key != "branch_changes"} | {
+            "branch_changes": changes
+        }
+
+    return disk_cache.json_cached(path, lambda: equilibria(params, axial_stretch=axial_stretch), made)
+
+
+@functools.lru_cache(maxsize=16)
+def _link_stops(
+    params: MechanismParams, points: int, axial_stretch: bool, interpolation: str, force_n: float
+) -> tuple[float, float]:
+    """The displacements ``(d_low, d_high)`` (m) before a1 and past a5 where the links' table
+    (these ``points`` and ``interpolation``) resists with ``force_n`` (N): roots of the table
+    by ``brentq``, from the disk cache or found (and kept)."""
+    inputs = (dataclasses.astuple(params), points, axial_stretch, interpolation, force_n)
+    path = disk_cache.cache_path("link-stops", inputs, (beam, mechanism, sys.modules[__name__]), ".json")
+
+    def found() -> tuple[float, float]:
+        from scipy.optimize import brentq
+
+        lookup = MechanismLookup.build(
+            params, points=points, axial_stretch=axial_stretch, interpolation=interpolation
+        )
+        low, high = lookup.displacement_range
+        a5 = _equilibria(params, axial_stretch)["a5_m"]
+        return (
+            brentq(lambda d: lookup.force(d) + force_n, low, 0.0),
+            brentq(lambda d: lookup.force(d) - force_n, a5, high),
+        )
+
+    return disk_cache.json_cached(path, found, lambda kept: (float(kept[0]), float(kept[1])))
 
 
 @functools.lru_cache(maxsize=16)
@@ -307,6 +340,8 @@ def settle(
     net force pushes it until the net force changes sign (a stable equilibrium) or the links
     stop it. Used for the voltage-off state after a stroke.
     """
+    from scipy.optimize import brentq
+
     kwargs = _solver_kwargs(actuator)
     resist = _resisting(actuator, voltage_i, voltage_ii)
 

@@ -63,7 +63,6 @@ from dataclasses import dataclass, field, replace
 from importlib import resources
 
 import numpy as np
-from scipy.optimize import brentq, least_squares
 
 from bistable_robot import bidea, dea, pad
 from bistable_robot.bench import (
@@ -225,6 +224,8 @@ def _fit_electrode_width(design: RobotDesign, rows: Sequence[BenchRow]) -> float
 
 
 def _modulus_root(design: RobotDesign, row: BenchRow) -> float:
+    from scipy.optimize import brentq
+
     def miss(mu_a: float) -> float:
         trial = design.replace({"membrane.shear_modulus_a_pa": mu_a})
         try:
@@ -252,6 +253,8 @@ def _fit_modulus(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     """Network-A modulus (Pa) from ``actuator_stroke`` rows: Brent's root for one row; for
     several, ``least_squares`` on relative residuals (in log modulus) from the root of the
     highest-voltage row. A trial that pulls in counts as a stroke to the frame."""
+    from scipy.optimize import least_squares
+
     start = _modulus_root(design, max(rows, key=lambda r: r.voltage_v))
     if len(rows) == 1:
         return start
@@ -332,6 +335,8 @@ def _fit_pads(
 
 
 def _link_width_root(actuator: BiDEA, voltage_v: float, target_m: float, where: str = "") -> float:
+    from scipy.optimize import brentq
+
     low_m, high_m = LINK_WIDTH_SCAN_M
 
     def miss(width: float) -> float:
@@ -387,6 +392,8 @@ def fit_link_width(actuator: BiDEA) -> float:
 def _fit_width_to_strokes(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     """Link width (m) from ``bidea_stroke`` rows: the scanned root for one row; for several,
     ``least_squares`` on relative residuals from the first row's root."""
+    from scipy.optimize import least_squares
+
     first = rows[0]
     start = _link_width_root(
         _bidea(design, first.bias_m), first.voltage_v, first.displacement_m, f"{first.source}: "
@@ -418,6 +425,8 @@ def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     """Link width (m) at the design's E from ``mechanism_drag`` rows: ``least_squares`` on
     residuals relative to each curve's peak, started from the width whose ``w^3`` scales the base
     design's curve best (inextensible links: ``F_M`` is proportional to ``E w^3`` exactly)."""
+    from scipy.optimize import least_squares
+
     measured = np.array([r.force_n for r in rows])
     scales = _drag_scales(rows)
     width = design.mechanism.link_width_m
@@ -446,6 +455,7 @@ def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
 
 def _fit_release_time(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     """The pads' release time (s) whose crawl speeds meet ``rows`` (rule 5)."""
+    from scipy.optimize import brentq, least_squares
 
     crawled: dict[float, np.ndarray] = {}  # each release time is crawled once (brentq repeats the ends)
 

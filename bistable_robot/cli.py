@@ -13,7 +13,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
+from bistable_robot import gl_backend
 from bistable_robot.errors import NoEquilibriumError, SimulationError
 from bistable_robot.scenes import SCENARIOS
 from bistable_robot.sweep_store import is_failed, parse_value
@@ -120,7 +122,7 @@ def _override(text: str) -> tuple[str, object]:
 OVERRIDE_HELP = (
     "a design field (a dotted path such as mechanism.link_width_m, or a unique leaf name such as "
     "bias_m: `bistable-robot design` lists them), a numerical setting (timestep, integrator, cone, "
-    "impratio, noslip_iterations, lookup_points, lookup_interpolation, fidelity) or a gait field "
+    "impratio, noslip_iterations, lookup_points, lookup_interpolation, fidelity, callback) or a gait field "
     "(actuator_voltage_v, pad_voltage_v, phase_split, reverse, actuator_delay_s)"
 )
 
@@ -203,12 +205,19 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
         "its error and cost are in docs/accuracy.md",
     )
+    parser.add_argument(
+        "--callback",
+        choices=("python", "compiled"),
+        help="how the actuator law runs each step: the Python callback (default, the reference) or its "
+        "compiled twin (the same numbers bit for bit, faster; needs a C compiler once, else a warning "
+        "and the Python callback)",
+    )
 
 
 def _run_overrides(args) -> dict:
     """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
     overrides = _overrides(args)
-    for key in ("bias_m", "timestep", "integrator"):
+    for key in ("bias_m", "timestep", "integrator", "callback"):
         if getattr(args, key) is not None:
             overrides[key] = getattr(args, key)
     if args.reverse:
@@ -912,6 +921,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one line on stderr, ``warning: <message>``, without the source line."""
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the console script; returns the process exit code.
 
@@ -921,6 +935,9 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.run not in (_cmd_render, _cmd_view):
+        gl_backend.will_not_render()  # import mujoco then skips PyOpenGL: 0.3 s of start-up
+    warnings.showwarning = _one_line_warning
     try:
         return args.run(args)
     except KeyboardInterrupt:

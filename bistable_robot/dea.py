@@ -42,7 +42,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from bistable_robot import elastomer
 from bistable_robot._checks import require_finite, require_in_range, require_non_negative, require_positive
@@ -261,6 +260,7 @@ def _first_non_positive(f, a: float, b: float) -> float:
     Brent's method on the sign (0 counts as negative), so a force that drops to exactly zero
     is located at the drop.
     """
+    from scipy.optimize import brentq
 
     def signed(u):
         value = f(u)
@@ -280,6 +280,7 @@ def _active_state(u, xi, material, geometry):
 
 def _active_locking_u(u_end, xi, material, geometry) -> float | None:
     """Displacement at which Sector II reaches a Gent locking limit, if before ``u_end``."""
+    from scipy.optimize import brentq
 
     def margin(u):
         lam_x, lam_y, xi_x, xi_y = _active_state(u, xi, material, geometry)
@@ -357,6 +358,8 @@ def step_displacement(
         NoEquilibriumError: With ``reason`` and ``where`` as above.
         ValueError: For a negative voltage or a bad ``u_max_m``.
     """
+    from scipy.optimize import brentq
+
     voltage = require_non_negative("voltage_v", voltage_v)
     u_frame = geometry.sector_length_i_m
     if u_max_m is None:

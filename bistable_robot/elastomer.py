@@ -46,9 +46,13 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from scipy.constants import epsilon_0
 
 from bistable_robot._checks import require_in_range, require_positive
+
+EPSILON_0_F_PER_M = 8.8541878188e-12
+"""Vacuum permittivity (F/m): the CODATA 2022 value (NIST), ``scipy.constants.epsilon_0`` of
+scipy 1.17 (older scipy holds CODATA 2018's 8.8541878128e-12). Written out, not imported:
+importing scipy.constants costs every process 15 ms."""
 
 MAX_BRANCHES = 6
 """Branch slots of :class:`Elastomer` (``branch_1_*`` to ``branch_6_*``)."""
@@ -182,7 +186,7 @@ class Elastomer:
     @property
     def permittivity_f_per_m(self) -> float:
         """Absolute permittivity eps = eps_r eps0 (F/m)."""
-        return self.relative_permittivity * epsilon_0
+        return self.relative_permittivity * EPSILON_0_F_PER_M
 
     @property
     def prestretched_thickness_m(self) -> float:

@@ -53,7 +53,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from bistable_robot import beam, elastomer
 from bistable_robot._checks import require_in_range, require_non_negative, require_positive
@@ -230,6 +229,8 @@ def bidea_mass_kg(
 def rail_width_for_mass_m(mass_kg: float, mechanism: MechanismParams, material: Elastomer, **kwargs) -> float:
     """The rail width (m) at which :func:`bidea_mass_kg` equals ``mass_kg``: an upper bound on
     the real one, since everything the sum leaves out also weighs something."""
+    from scipy.optimize import brentq
+
     mass = require_positive("mass_kg", mass_kg)
     bare = bidea_mass_kg(0.0, mechanism, material, **kwargs)
     if mass <= bare:
@@ -290,6 +291,8 @@ def bowed_stable_state_m(params: MechanismParams, inward_m: float, *, axial_stre
     (the force there only falls as the rails move in); the bracket widens upward until the
     force changes sign.
     """
+    from scipy.optimize import brentq
+
     # Inward only: the bracket's low end relies on the force falling as the rails move in.
     require_in_range("inward_m", inward_m, 0.0, 0.25 * params.link_span_m)
     nominal = equilibria(params, axial_stretch=axial_stretch)
@@ -311,6 +314,7 @@ def bowed_stable_state_m(params: MechanismParams, inward_m: float, *, axial_stre
 
 def equivalent_bias_m(params: MechanismParams, a5_m: float, *, axial_stretch: bool = True) -> float:
     """Bias h (m) of the rigid-frame mechanism (other parameters kept) whose a5 is ``a5_m``."""
+    from scipy.optimize import brentq
 
     def miss(bias: float) -> float:
         return (
@@ -345,6 +349,8 @@ def coupled_inward_m(
         params: Mechanism parameters.
         axial_stretch: Links with axial stiffness.
     """
+    from scipy.optimize import brentq
+
     free = require_non_negative("free_inward_m", free_inward_m)
     c = require_non_negative("compliance_m_per_n", compliance_m_per_n)
     if free == 0.0:
@@ -390,6 +396,8 @@ def bias_change(
         ``axial_load_ratio``, ``a5_m`` / ``bowed_a5_m``, ``unstable_m`` / ``bowed_unstable_m``,
         ``equivalent_bias_m``, ``bias_change_m`` and ``bias_change_percent``.
     """
+    from scipy.optimize import brentq
+
     q = require_positive("load_n_per_m", load_n_per_m)
     bow_links = float(rail_deflection_m(attachment_offset_m, q, frame))
     shift = corner_shift_m(q, frame)
@@ -439,6 +447,8 @@ def threshold_rail_width_m(
     inward deflection that moves the bowed a5 there, then the width whose rail (the other
     fields of ``frame`` kept) deflects that much under the load and the links' reaction.
     """
+    from scipy.optimize import brentq
+
     require_in_range("percent", percent, 0.0, 50.0, low_inclusive=False)
     q = require_positive("load_n_per_m", load_n_per_m)
     bigger = dataclasses.replace(params, bias_m=params.bias_m * (1.0 + 0.01 * percent))

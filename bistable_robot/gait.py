@@ -104,7 +104,9 @@ class Gait:
     def phase(self, time_s: float) -> float:
         """Gait phase in [0, 1) at ``time_s`` (s), an edge counted as passed from
         :data:`EDGE_TOLERANCE` cycles before it."""
-        fraction = require_non_negative("time_s", time_s) * self.frequency_hz + EDGE_TOLERANCE
+        if not (type(time_s) is float and time_s >= 0.0):  # the check only off the hot path
+            time_s = require_non_negative("time_s", time_s)
+        fraction = time_s * self.frequency_hz + EDGE_TOLERANCE
         return fraction - math.floor(fraction)
 
     def __call__(self, time_s: float, state=None) -> Voltages:

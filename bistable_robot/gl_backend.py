@@ -79,6 +79,10 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+_SET_AT_IMPORT: str | None = None
+"""The backend :func:`select_default_backend` set (None: it left ``MUJOCO_GL`` alone)."""
+
+
 def select_default_backend() -> str | None:
     """At ``import bistable_robot``: set ``MUJOCO_GL`` for a headless Linux process, if nothing has.
 
@@ -95,9 +99,29 @@ def select_default_backend() -> str | None:
         return None
     if platform.system() != "Linux" or _has_display():
         return None
+    global _SET_AT_IMPORT
     backend = "osmesa" if _osmesa_present() else "egl"
     os.environ["MUJOCO_GL"] = backend
+    _SET_AT_IMPORT = backend
     return backend
+
+
+def will_not_render() -> bool:
+    """For a process that never renders (the CLI's commands but ``render`` and ``view``): turn
+    the import-time headless choice into ``MUJOCO_GL=disable``, so that ``import mujoco`` skips
+    its GL module and PyOpenGL (about 0.3 s of start-up, measured by scripts/bench_startup.py).
+
+    Only the choice :func:`select_default_backend` made, and only before ``mujoco`` is imported:
+    a ``MUJOCO_GL`` the user set is kept. The setting is inherited by the process's children (a
+    sweep's workers, which do not render either).
+
+    Returns:
+        Whether it changed ``MUJOCO_GL``.
+    """
+    if _SET_AT_IMPORT is None or "mujoco" in sys.modules or os.environ.get("MUJOCO_GL") != _SET_AT_IMPORT:
+        return False
+    os.environ["MUJOCO_GL"] = "disable"
+    return True
 
 
 def choose_gl_backend() -> str:
@@ -173,4 +197,5 @@ __all__ = [
     "choose_gl_backend",
     "select_default_backend",
     "viewer_unavailable_reason",
+    "will_not_render",
 ]

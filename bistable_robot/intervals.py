@@ -26,8 +26,6 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from scipy.stats import qmc
-
 from bistable_robot import validation
 from bistable_robot.cases import Case
 from bistable_robot.cross_validation import PAPER_DATA, fit
@@ -84,6 +82,8 @@ SAMPLED_IDS = (*PREDICTION_IDS, "trend_speed_peak_1hz")
 def sample(n: int, seed: int, priors: Iterable[Prior] = PRIORS) -> list[dict[str, float]]:
     """``n`` points (a power of 2) of a scrambled Sobol' sequence over the priors' ranges, as
     ``{path: value}``; the same ``seed`` gives the same points."""
+    from scipy.stats import qmc
+
     priors = list(priors)
     if not isinstance(n, int) or n < 2 or n & (n - 1):
         raise ValueError(f"n={n!r} must be a power of 2, at least 2 (Sobol' balance)")

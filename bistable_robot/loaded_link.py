@@ -51,8 +51,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import BarycentricInterpolator
-from scipy.linalg import eigh, null_space
 
 from . import beam
 from .errors import NoSolutionError
@@ -221,6 +219,8 @@ class LoadedLinkSolution:
 
     def shape(self, s) -> np.ndarray:
         """Tangent angle (rad) at arc lengths ``s`` in [0, 1]: the collocation polynomial."""
+        from scipy.interpolate import BarycentricInterpolator
+
         return BarycentricInterpolator(nodes(self.theta.size - 1), self.theta)(s)
 
 
@@ -287,6 +287,8 @@ def solve(x_b: float, y_b: float, load: float, guess, *, rho: float = 0.0) -> Lo
 @functools.lru_cache(maxsize=32)
 def _to_gauss(n: int, panels: int) -> np.ndarray:
     """Interpolation matrix from the collocation nodes to the stability check's Gauss nodes."""
+    from scipy.interpolate import BarycentricInterpolator
+
     matrix = BarycentricInterpolator(nodes(n), np.eye(n + 1))(beam._gauss_nodes(panels)[0])
     matrix.setflags(write=False)
     return matrix
@@ -297,6 +299,8 @@ def stability_margin(sol: LoadedLinkSolution, modes: int = 24) -> float:
     constraints, in the normalisation of :func:`bistable_robot.beam.stability_margin`
     (sine modes on composite Gauss nodes, projected on the constraints' null space).
     Positive means stable."""
+    from scipy.linalg import eigh, null_space
+
     grow = 1.0 + sol.stretch
     end_force = math.hypot(sol.force_x, sol.force_y)
     alpha = grow * (end_force + abs(sol.load))

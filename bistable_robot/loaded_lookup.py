@@ -22,8 +22,8 @@ bulges with the load. A link that snaps through under a load before the table's 
 stability.
 
 Building a table takes tens of seconds (a few thousand collocation solves), so each one is
-also kept on disk (:func:`cache_folder`), keyed by every input and by the source of the
-modules that compute it: a sweep's worker processes and the next run load it instead.
+also kept on disk (:mod:`bistable_robot.disk_cache`), keyed by every input and by the source
+of the modules that compute it: a sweep's worker processes and the next run load it instead.
 
 The interpolation error is measured at build on the cell centres of every other cell in
 both directions (a quarter of the cells, at a quarter of the build's cost), and reported
@@ -35,54 +35,19 @@ from __future__ import annotations
 import bisect
 import dataclasses
 import functools
-import hashlib
-import inspect
 import itertools
 import math
-import os
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline, NdPPoly
 
-from . import beam, loaded_link, mechanism
+from . import beam, disk_cache, loaded_link, mechanism
 from ._checks import require_finite_array, require_in_range, require_positive
-from .atomic import atomic_write
 from .mechanism import MechanismParams
 
 #: Nodes per sign of the load (Chebyshev, zero included).
 LOAD_POINTS = 9
-#: Environment variable naming the folder of the table cache ("off" disables it).
-CACHE_ENV = "BISTABLE_ROBOT_CACHE"
-
-
-def cache_folder() -> Path | None:
-    """Where built tables are kept: ``$BISTABLE_ROBOT_CACHE``, else
-    ``$XDG_CACHE_HOME/bistable-robot`` (``~/.cache/bistable-robot``); None if set to "off"."""
-    chosen = os.environ.get(CACHE_ENV)
-    if chosen == "off":
-        return None
-    if chosen:
-        return Path(chosen)
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bistable-robot"
-
-
-@functools.cache
-def _source_digest() -> str:
-    """The code that computes a table: a change to it makes every cached table stale."""
-    modules = (beam, mechanism, loaded_link, sys.modules[__name__])
-    return hashlib.sha256("".join(inspect.getsource(m) for m in modules).encode()).hexdigest()
-
-
-def _cache_path(params: MechanismParams, *key) -> Path | None:
-    folder = cache_folder()
-    if folder is None:
-        return None
-    inputs = repr((dataclasses.astuple(params), key, loaded_link.NODES, loaded_link.NEWTON_TOLERANCE))
-    digest = hashlib.sha256((inputs + _source_digest()).encode()).hexdigest()[:24]
-    return folder / f"loaded-links-{digest}.npz"
 
 
 class DirectLoadedLinks:
@@ -129,6 +94,8 @@ def _bicubic(d: np.ndarray, q: np.ndarray, values: np.ndarray) -> np.ndarray:
     """Tensor-product not-a-knot cubic spline of ``values`` (len(d), len(q)): its piecewise
     coefficients, shape (4, 4, len(d) - 1, len(q) - 1) as :class:`scipy.interpolate.NdPPoly`
     takes them (splines commute: along q first, then their coefficients along d)."""
+    from scipy.interpolate import CubicSpline
+
     along_q = CubicSpline(q, values, axis=1).c  # (4, nq - 1, nd)
     both = CubicSpline(d, along_q, axis=2).c  # (4, nd - 1, 4, nq - 1)
     return both.transpose(0, 2, 1, 3)
@@ -143,15 +110,22 @@ class LoadedMechanismLookup:
         load_range: ``(low, high)``, N/m on each link.
         max_interpolation_error_n: Largest ``|table - direct|`` at the cell centres checked
             at build, N.
-        build_time_s: Wall time of the build, s.
+        build_time_s: Wall time of the build that made the table (kept with it on disk), s.
+
+    Args:
+        params: The mechanism.
+        c: Coefficients, shape (4, 4, nd - 1, nq - 1): d power, q power, d cell, q cell.
+        d_breaks: Cell edges in d, m, shape (nd,).
+        sigma_breaks: Cell edges in ``sigma = cbrt(q)``, (N/m)**(1/3), shape (nq,).
+        max_error: As ``max_interpolation_error_n``.
+        build_time: As ``build_time_s``.
     """
 
-    def __init__(self, params, poly: NdPPoly, max_error: float, build_time: float):
+    def __init__(self, params, c, d_breaks, sigma_breaks, max_error: float, build_time: float):
         self.params = params
-        self._poly = poly
-        self._d_breaks = poly.x[0].tolist()
-        self._q_breaks = poly.x[1].tolist()
-        c = poly.c  # (4, 4, nd - 1, nq - 1): d power, q power, d cell, q cell
+        self._c, self._x = c, (d_breaks, sigma_breaks)
+        self._d_breaks = d_breaks.tolist()
+        self._q_breaks = sigma_breaks.tolist()
         self._cells = [
             [tuple(c[:, :, i, j].ravel().tolist()) for j in range(c.shape[3])] for i in range(c.shape[2])
         ]
@@ -183,6 +157,14 @@ class LoadedMechanismLookup:
                 f"load_range_n_per_m={load_range_n_per_m!r} must be (low, high) with low < 0 < high"
             )
         return _build(params, low, high, round(require_positive("points", points)), int(load_points))
+
+    @functools.cached_property
+    def _poly(self):
+        """scipy's piecewise polynomial of the table, for arrays: made on first use, so that a
+        run that only steps (the floats of :meth:`force_unchecked`) never imports scipy."""
+        from scipy.interpolate import NdPPoly
+
+        return NdPPoly(self._c, self._x)
 
     def _inside(self, d, q):
         d = require_finite_array("displacement", d)
@@ -221,33 +203,39 @@ class LoadedMechanismLookup:
 @functools.lru_cache(maxsize=32)
 def _build(params: MechanismParams, low: float, high: float, points: int, load_points: int):
     start = time.perf_counter()
-    path = _cache_path(params, low, high, points, load_points)
-    if path is not None and path.exists():
-        try:
-            with np.load(path) as kept:
-                poly = NdPPoly(kept["c"], (kept["d_breaks"], kept["sigma_breaks"]))
-                error = float(kept["error"])
-            return LoadedMechanismLookup(params, poly, error, time.perf_counter() - start)
-        except (OSError, KeyError, ValueError):
-            pass  # unreadable (a different numpy, a damaged file): build it again
-    poly, error = _build_table(params, low, high, points, load_points)
-    if path is not None:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write(
-                path,
-                lambda tmp: np.savez(
-                    tmp, c=poly.c, d_breaks=poly.x[0], sigma_breaks=poly.x[1], error=np.float64(error)
-                ),
-                suffix=".npz",
-            )
-        except OSError:
-            pass  # a read-only home: the table still works, it is only not kept
-    return LoadedMechanismLookup(params, poly, error, time.perf_counter() - start)
+    inputs = (
+        dataclasses.astuple(params),
+        (low, high, points, load_points),
+        loaded_link.NODES,
+        loaded_link.NEWTON_TOLERANCE,
+    )
+    path = disk_cache.cache_path(
+        "loaded-links", inputs, (beam, mechanism, loaded_link, sys.modules[__name__]), ".npz"
+    )
+
+    def made(kept: dict) -> LoadedMechanismLookup:
+        return LoadedMechanismLookup(
+            params,
+            *(kept[name] for name in ("c", "d_breaks", "sigma_breaks")),
+            float(kept["error"]),
+            float(kept["build_time_s"]),
+        )
+
+    table = disk_cache.read_npz(path, made)
+    if table is None:
+        c, d_breaks, sigma_breaks, error = _build_table(params, low, high, points, load_points)
+        kept = {"c": c, "d_breaks": d_breaks, "sigma_breaks": sigma_breaks, "error": np.float64(error)}
+        kept["build_time_s"] = np.float64(time.perf_counter() - start)
+        disk_cache.write_npz(path, **kept)
+        table = made(kept)
+    return table
 
 
 def _build_table(params: MechanismParams, low: float, high: float, points: int, load_points: int):
-    """The bicubic pieces over (d, sigma) and the largest error at the checked centres."""
+    """The bicubic pieces over (d, sigma), as ``(c, d_breaks, sigma_breaks)`` of
+    :class:`LoadedMechanismLookup`, and the largest error at the checked centres."""
+    from scipy.interpolate import NdPPoly
+
     d_pieces = mechanism.lookup_nodes(params, points, axial_stretch=True)
     d = np.concatenate(d_pieces)
     piece = np.concatenate([np.full(x.size, k) for k, x in enumerate(d_pieces)])
@@ -277,4 +265,4 @@ def _build_table(params: MechanismParams, low: float, high: float, points: int, 
     direct = _forces(params, d_check, sigma_check**3)
     grid = np.stack(np.meshgrid(d_check, sigma_check, indexing="ij"), axis=-1)
     error = float(np.max(np.abs(poly(grid.reshape(-1, 2)).reshape(direct.shape) - direct)))
-    return poly, error
+    return poly.c, poly.x[0], poly.x[1], error

@@ -29,7 +29,9 @@ carries ``alpha`` up to ~1e5 there, with ``kc ~ exp(-sqrt(alpha)/2)`` down to 1e
 
 Cost. :func:`branch_changes`, :func:`equilibria` and :class:`MechanismLookup` share one
 cached march over :data:`SAMPLES` points per parameter set (:func:`_samples`); the
-lookup's nodes are continued from its nearest points instead of marching again.
+lookup's nodes are continued from its nearest points instead of marching again. A built
+lookup is also kept on disk (:mod:`bistable_robot.disk_cache`), as the simulator's equilibria
+are (:mod:`bistable_robot.bidea`): a later process reads them and never imports scipy.
 """
 
 from __future__ import annotations
@@ -39,14 +41,13 @@ import dataclasses
 import functools
 import itertools
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PPoly
-from scipy.optimize import brentq, minimize_scalar
 
-from . import beam, loaded_link
+from . import beam, disk_cache, loaded_link
 from ._checks import require_finite, require_finite_array, require_in_range, require_positive
 from .errors import NoSolutionError
 
@@ -866,6 +867,8 @@ def equilibria(params: MechanismParams, *, axial_stretch: bool = False) -> dict:
         ``negative_peak_force_n`` / ``negative_peak_displacement_m`` (smallest),
         ``centre_force_n`` (``F_M(h)``) and ``branch_changes`` (:func:`branch_changes`).
     """
+    from scipy.optimize import brentq, minimize_scalar
+
     path = _samples(params, axial_stretch)[0]
     rho = params.axial_compliance if axial_stretch else 0.0
     d, f = path.displacement_m, path.force_n
@@ -977,21 +980,44 @@ class MechanismLookup:
         max_interpolation_error_n: Largest ``|table - direct|`` at the midpoints between
             nodes, measured at build, N.
         branch_changes: As :func:`branch_changes`.
-        build_time_s: Wall time of the (uncached) build, s.
+        build_time_s: Wall time of the build that made the table (kept with it on disk), s.
+
+    Args:
+        params, axial_stretch: As the attributes.
+        breaks: The pieces' edges, m, increasing, shape (n + 1,).
+        coef: Each piece's polynomial in ``d - breaks[i]``, highest power first, shape (k, n)
+            as :class:`scipy.interpolate.PPoly` takes them (N/m**p for the power p).
+        max_error, changes, build_time: As the attributes.
     """
 
-    def __init__(self, params, axial_stretch, pieces: PPoly, max_error, changes, build_time):
+    def __init__(self, params, axial_stretch, breaks, coef, max_error, changes, build_time):
         self.params = params
         self.axial_stretch = axial_stretch
-        self._poly = pieces
-        self._dpoly = pieces.derivative()
-        self._breaks = pieces.x.tolist()
-        self._coef = pieces.c.T.tolist()
-        self._dcoef = self._dpoly.c.T.tolist()
-        self.displacement_range = (float(pieces.x[0]), float(pieces.x[-1]))
+        self._x, self._c = np.asarray(breaks, dtype=float), np.asarray(coef, dtype=float)
+        if self._x.ndim != 1 or self._c.ndim != 2 or self._c.shape[1] != self._x.size - 1:
+            raise ValueError(f"coef of shape {self._c.shape} does not fit breaks of shape {self._x.shape}")
+        self._breaks = self._x.tolist()
+        self._coef = self._c.T.tolist()
+        self.displacement_range = (self._breaks[0], self._breaks[-1])
         self.max_interpolation_error_n = max_error
         self.branch_changes = changes
         self.build_time_s = build_time
+
+    # scipy's piecewise polynomials, for arrays and the stiffness: made on first use, so that a
+    # run that only steps (the pure-Python floats of force_unchecked) never imports scipy.
+    @functools.cached_property
+    def _poly(self):
+        from scipy.interpolate import PPoly
+
+        return PPoly(self._c, self._x)
+
+    @functools.cached_property
+    def _dpoly(self):
+        return self._poly.derivative()
+
+    @functools.cached_property
+    def _dcoef(self) -> list[list[float]]:
+        return self._dpoly.c.T.tolist()
 
     @classmethod
     def build(
@@ -1092,6 +1118,32 @@ def lookup_nodes(params: MechanismParams, points: int, *, axial_stretch: bool) -
 def _build_lookup(
     params: MechanismParams, points: int, axial_stretch: bool, interpolation: str = "cubic"
 ) -> MechanismLookup:
+    """The table, from the disk cache (:mod:`bistable_robot.disk_cache`) or built (and kept)."""
+    inputs = (dataclasses.astuple(params), points, axial_stretch, interpolation)
+    path = disk_cache.cache_path("links-table", inputs, (beam, sys.modules[__name__]), ".json")
+
+    def made(kept: dict) -> MechanismLookup:
+        changes = tuple((float(d), str(before), str(after)) for d, before, after in kept["branch_changes"])
+        return MechanismLookup(
+            params,
+            axial_stretch,
+            kept["breaks"],
+            kept["coef"],
+            float(kept["max_error_n"]),
+            changes,
+            float(kept["build_time_s"]),
+        )
+
+    return disk_cache.json_cached(
+        path, lambda: _lookup_table(params, points, axial_stretch, interpolation), made
+    )
+
+
+def _lookup_table(params: MechanismParams, points: int, axial_stretch: bool, interpolation: str) -> dict:
+    """What :class:`MechanismLookup` is made from, built: ``breaks``, ``coef``, ``max_error_n``,
+    ``branch_changes`` and ``build_time_s``, as lists and floats (for JSON)."""
+    from scipy.interpolate import CubicSpline, PPoly
+
     start = time.perf_counter()
     nodes = lookup_nodes(params, points, axial_stretch=axial_stretch)
     # d = 0, the as-cut state: the limit F(0+) (inextensible) or F = 0 (stretch); a bowed
@@ -1118,5 +1170,10 @@ def _build_lookup(
         breaks.append(spline.x[:-1])
         coefs.append(spline.c)
     pieces = PPoly(np.concatenate(coefs, axis=1), np.concatenate([*breaks, [nodes[-1][-1]]]))
-    changes = branch_changes(params, axial_stretch=axial_stretch)  # cached: the nodes' own
-    return MechanismLookup(params, axial_stretch, pieces, error, changes, time.perf_counter() - start)
+    return {
+        "breaks": pieces.x.tolist(),
+        "coef": pieces.c.tolist(),
+        "max_error_n": error,
+        "branch_changes": branch_changes(params, axial_stretch=axial_stretch),  # cached: the nodes' own
+        "build_time_s": time.perf_counter() - start,
+    }

@@ -14,6 +14,13 @@ simulators with different parameters can live and step in one process::
 Other code must never call ``mujoco.set_mjcb_*`` itself; :func:`register` refuses to install
 over a foreign callback.
 
+**The compiled law** (:mod:`bistable_robot.compiled`) is registered as ``compiled_bias``: its C
+function goes into the bias slot itself, so MuJoCo calls C with no Python in between, and it
+dispatches per model on its own (it reads its parameters from the model). While models with a
+Python bias are registered too, the C function is written into MuJoCo's slot in front of the
+bindings' bias trampoline (which the bindings still report as installed) and hands every model
+without the law on to it: both kinds step in one process.
+
 Callback signatures (``i`` is the actuator id):
 
 =========  =============================  ====================================================
@@ -89,6 +96,10 @@ _GAIN: dict[int, ActuatorCallback] = {}
 _BIAS: dict[int, ActuatorCallback] = {}
 _DYN: dict[int, ActuatorCallback] = {}
 _CONTROL: dict[int, ControlCallback] = {}
+# model._address -> the compiled law (bistable_robot.compiled.CompiledLaw), whose C function
+# MuJoCo calls itself in the bias slot, no Python in between: one function serves every model
+# (it reads its parameters from the model), so the slot holds it while any model uses it.
+_COMPILED_BIAS: dict[int, object] = {}
 # model._address -> live handle (keeps the model alive, so its address is not reused).
 _HANDLES: dict[int, Handle] = {}
 
@@ -152,24 +163,47 @@ _SLOTS = (
 )
 
 
-def _sync(wanted: set[str]) -> None:
-    """Install the trampolines of the slots in ``wanted`` and of every slot with a registration,
-    and uninstall the others: MuJoCo calls Python only where some model needs it (an installed
-    control trampoline alone costs about 0.9 us a step, and any installed slot makes
-    ``mujoco.batch`` refuse the model)."""
+def _installed_in(slot: str, trampoline):
+    """What this module installs in ``slot`` through the bindings: the trampoline, or the
+    compiled law's function while only compiled models need the bias slot."""
+    if slot == "act_bias" and _COMPILED_BIAS and not _BIAS:
+        return next(iter(_COMPILED_BIAS.values())).bias
+    return trampoline
+
+
+def _ours(slot: str, trampoline) -> tuple:
+    return (trampoline, *(law.bias for law in _COMPILED_BIAS.values() if slot == "act_bias"))
+
+
+def _serve_compiled() -> None:
+    """With compiled and Python-bias models both registered, the compiled law goes in front of
+    the bindings' bias trampoline, which it calls for the models without the law; else it has
+    no fallback. Run after every change to the bias slot."""
+    for law in {id(law): law for law in _COMPILED_BIAS.values()}.values():
+        law.serve_python_too(bool(_BIAS) and mujoco.get_mjcb_act_bias() is _bias)
+
+
+def _sync() -> None:
+    """Install the trampoline of every slot with a registration (the compiled law's function
+    where only compiled models use the bias slot, in front of the trampoline where both kinds
+    do), and uninstall the others: MuJoCo calls Python only where some model needs it (an installed control
+    trampoline alone costs about 0.9 us a step, and any installed slot makes ``mujoco.batch``
+    refuse the model)."""
     for slot, trampoline, table in _SLOTS:
         current = getattr(mujoco, f"get_mjcb_{slot}")()
-        if (slot in wanted or table) and current is not None and current is not trampoline:
+        used = table or (slot == "act_bias" and _COMPILED_BIAS)
+        if used and current is not None and not any(current is f for f in _ours(slot, trampoline)):
             raise RuntimeError(
                 f"mujoco.mjcb_{slot} is already set to {current!r} by someone else; "
                 "bistable_robot.mjcb owns the MuJoCo callbacks, register through it instead"
             )
     for slot, trampoline, table in _SLOTS:
         current = getattr(mujoco, f"get_mjcb_{slot}")()
-        if slot in wanted or table:
-            getattr(mujoco, f"set_mjcb_{slot}")(trampoline)
-        elif current is trampoline:
+        if table or (slot == "act_bias" and _COMPILED_BIAS):
+            getattr(mujoco, f"set_mjcb_{slot}")(_installed_in(slot, trampoline))
+        elif any(current is f for f in _ours(slot, trampoline)):
             getattr(mujoco, f"set_mjcb_{slot}")(None)
+    _serve_compiled()
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,6 +239,7 @@ def register(
     bias: ActuatorCallback | None = None,
     dyn: ActuatorCallback | None = None,
     control: ControlCallback | None = None,
+    compiled_bias: object | None = None,
 ) -> Handle:
     """Route MuJoCo's user-actuator callbacks for ``model`` to the given functions.
 
@@ -219,20 +254,27 @@ def register(
         dyn: ``f(model, data, actuator_id) -> float`` for ``dyntype="user"``; with
             ``actdim > 1`` it must write ``data.act_dot[adr:adr + n]`` itself.
         control: ``f(model, data) -> None`` run before actuation on every step.
+        compiled_bias: The compiled law (:class:`bistable_robot.compiled.CompiledLaw`), MuJoCo's
+            bias for this model with no Python in between; instead of ``bias``. While models
+            with a Python ``bias`` are registered too, the law sits in front of the bias
+            trampoline and hands them on to it.
 
     Returns:
         The :class:`Handle`; pass it to :func:`unregister` or use it as a context manager.
 
     Raises:
-        ValueError: the model is already registered, or no function was given.
+        ValueError: the model is already registered, or no function was given, or both
+            ``bias`` and ``compiled_bias``.
         TypeError: a given function is not callable.
         RuntimeError: a callback not owned by this module is installed in MuJoCo.
     """
     if not isinstance(model, mujoco.MjModel):
         raise TypeError(f"model must be a mujoco.MjModel, got {type(model).__name__}")
     given = {"gain": gain, "bias": bias, "dyn": dyn, "control": control}
-    if all(f is None for f in given.values()):
-        raise ValueError("register needs at least one of gain, bias, dyn, control")
+    if all(f is None for f in given.values()) and compiled_bias is None:
+        raise ValueError("register needs at least one of gain, bias, dyn, control, compiled_bias")
+    if compiled_bias is not None and bias is not None:
+        raise ValueError("register takes bias or compiled_bias for a model, not both")
     for name, f in given.items():
         if f is not None and not callable(f):
             raise TypeError(f"{name} must be callable, got {type(f).__name__}")
@@ -242,10 +284,16 @@ def register(
             f"model at {key:#x} is already registered; unregister its handle first "
             "(a copy of the model has its own address and can be registered)"
         )
-    _sync({f"act_{name}" if name != "control" else name for name, f in given.items() if f is not None})
-    for table, f in ((_GAIN, gain), (_BIAS, bias), (_DYN, dyn), (_CONTROL, control)):
+    tables = ((_GAIN, gain), (_BIAS, bias), (_DYN, dyn), (_CONTROL, control), (_COMPILED_BIAS, compiled_bias))
+    for table, f in tables:
         if f is not None:
             table[key] = f
+    try:
+        _sync()
+    except RuntimeError:  # a foreign callback in a slot: this registration never happened
+        for table, _ in tables:
+            table.pop(key, None)
+        raise
     handle = Handle(model=model, key=key)
     _HANDLES[key] = handle
     return handle
@@ -262,7 +310,12 @@ def unregister(handle: Handle) -> None:
     del _HANDLES[handle.key]
     for _, _, table in _SLOTS:
         table.pop(handle.key, None)
-    _sync(set())
+    law = _COMPILED_BIAS.pop(handle.key, None)
+    if law is not None and mujoco.get_mjcb_act_bias() is law.bias:
+        mujoco.set_mjcb_act_bias(None)  # _sync puts back what the others need
+    if law is not None and not _COMPILED_BIAS:
+        law.serve_python_too(False)
+    _sync()
 
 
 def is_registered(model: mujoco.MjModel) -> bool:
@@ -278,7 +331,11 @@ def n_registered() -> int:
 def installed_slots() -> tuple[str, ...]:
     """The slots (``act_gain``, ``act_bias``, ``act_dyn``, ``control``) whose trampoline MuJoCo
     currently calls: exactly those with a registration, outside :func:`suspended`."""
-    return tuple(slot for slot, t, _ in _SLOTS if getattr(mujoco, f"get_mjcb_{slot}")() is t)
+    return tuple(
+        slot
+        for slot, t, _ in _SLOTS
+        if any(getattr(mujoco, f"get_mjcb_{slot}")() is f for f in _ours(slot, t))
+    )
 
 
 def installed() -> bool:
@@ -302,6 +359,7 @@ def suspended() -> Iterator[None]:
     finally:
         for slot, f in saved:
             getattr(mujoco, f"set_mjcb_{slot}")(f)
+        _serve_compiled()
 
 
 def compile_model(xml: str, assets: dict[str, bytes] | None = None) -> mujoco.MjModel:

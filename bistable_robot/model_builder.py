@@ -43,6 +43,11 @@ SHUTTLE_THICKNESS_M = 1e-3
 """The 1 mm PETG sheet of the shuttle."""
 SECTOR_VOLTAGE_STATES = 2
 """The shuttle actuator's first activations: the voltages Sectors I and II have reached."""
+USERDATA = 2
+"""``mjData.userdata`` slots the law writes: the least and greatest shuttle displacement (m)
+its steps have seen since the run last set them (a cycle's stroke, read once a cycle)."""
+LAW_NUMERIC = "bistable_robot_law"
+"""The custom numeric holding the compiled law's parameters (:mod:`bistable_robot.compiled`)."""
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 
 
@@ -58,6 +63,7 @@ def build_model(
     *,
     shuttle_range_m: tuple[float, float] | None = None,
     builtin: bool = False,
+    law_size: int = 0,
 ) -> mujoco.MjModel:
     """Compile the scene file ``path`` with ``design``'s numbers and ``settings``' options.
 
@@ -68,6 +74,8 @@ def build_model(
         shuttle_range_m: ``shuttle_slide``'s range (m), the links' stops; None: the file's.
         builtin: Include ``robot_builtin.xml`` instead (a built-in servo on the shuttle, lag-free
             pads: steps without callbacks, for the model tests and the step-rate baseline).
+        law_size: If > 0, a custom numeric :data:`LAW_NUMERIC` of this many zeros, for the
+            compiled law's parameters (the simulator fills it once the addresses are known).
     """
     path = Path(path)
     if builtin:
@@ -93,6 +101,9 @@ def build_model(
     shuttle = spec.actuator("shuttle")
     if shuttle.dyntype == mujoco.mjtDyn.mjDYN_USER:  # robot.xml: two voltages, 4 per branch
         shuttle.actdim = SECTOR_VOLTAGE_STATES + dea.state_size(design.membrane)
+    spec.nuserdata = USERDATA
+    if law_size:
+        spec.add_numeric(name=LAW_NUMERIC, data=[0.0] * law_size, size=law_size)
     _set_options(spec, settings)
     if settings.fidelity == "axis":
         _confine_to_axis(spec)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import os
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -54,6 +55,14 @@ INTEGRATORS = {"euler": 0, "rk4": 1, "implicit": 2, "implicitfast": 3, "discrete
 
 CONES = ("pyramidal", "elliptic")
 LOOKUP_INTERPOLATIONS = ("cubic", "linear")
+CALLBACKS = ("python", "compiled")
+"""How the shuttle's actuator law is evaluated each step: the Python callback (the reference),
+or its compiled twin (:mod:`bistable_robot.compiled`, bit-identical, no Python per step)."""
+CALLBACK_ENV = "BISTABLE_ROBOT_CALLBACK"
+"""Environment variable naming the default of :attr:`SimSettings.callback` (``python`` when
+unset): a process and its workers (a sweep's, the trust report's) run the compiled law without
+a setting passed down every call. The two give the same numbers, so results keyed without it
+stay valid."""
 MIN_STEPS_PER_CYCLE = 100
 """A gait cycle must span at least this many timesteps."""
 
@@ -71,6 +80,10 @@ class SimSettings:
         lookup_points: Nodes of the links' force table, integer >= 10.
         lookup_interpolation: ``"cubic"`` or ``"linear"`` between the table's nodes.
         fidelity: A name of :data:`FIDELITIES`.
+        callback: A name of :data:`CALLBACKS`: ``"python"`` or ``"compiled"``, which gives the
+            same trajectories bit for bit, faster; where it cannot be built or loaded, the
+            simulator warns in one line and uses the Python callback. None (the default): the
+            environment's :data:`CALLBACK_ENV`, else ``"python"``.
     """
 
     timestep: float | None = None
@@ -81,8 +94,14 @@ class SimSettings:
     lookup_points: int = 100
     lookup_interpolation: str = "cubic"
     fidelity: str = "full"
+    callback: str | None = None
 
     def __post_init__(self):
+        if self.callback is None:
+            chosen = os.environ.get(CALLBACK_ENV, "").strip() or "python"
+            if chosen not in CALLBACKS:
+                raise ValueError(f"{CALLBACK_ENV}={chosen!r} is unknown; allowed: {list(CALLBACKS)}")
+            object.__setattr__(self, "callback", chosen)
         if self.timestep is not None:
             require_in_range("timestep", self.timestep, 0.0, 0.01, low_inclusive=False)
         if self.integrator is not None:
@@ -93,6 +112,7 @@ class SimSettings:
             ("cone", CONES),
             ("lookup_interpolation", LOOKUP_INTERPOLATIONS),
             ("fidelity", FIDELITIES),
+            ("callback", CALLBACKS),
         ):
             value = getattr(self, name)
             if value is not None and value not in allowed:

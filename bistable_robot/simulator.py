@@ -20,6 +20,12 @@ parameters coexist. Per step it computes:
   calls the bias after it has computed every actuator's ``act_dot``, so those writes are
   what it integrates.
 
+``settings.callback="compiled"`` steps the same law as C instead (:mod:`bistable_robot.compiled`,
+``law.c``): MuJoCo calls it with no Python in between; its parameters are written once into a
+custom numeric of the model this simulator compiles, and its trajectories are the Python
+callback's bit for bit. Both record the shuttle's travel in ``userdata`` at every step, so a
+gait run gives MuJoCo the steps between samples in one call (:func:`simulate`).
+
 The callback reads and writes only the ``MjData`` it is given: a step is a function of
 ``(model, data)`` alone, so ``mujoco.rollout`` on several threads, a second ``MjData`` or a
 restored state step exactly as the simulator does, and the model is never written after
@@ -37,19 +43,20 @@ from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from bistable_robot import dea, mjcb
+from bistable_robot import compiled, dea, mjcb
 from bistable_robot._checks import require_bool, require_finite
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Voltages
-from bistable_robot.model_builder import SECTOR_VOLTAGE_STATES, build_model
+from bistable_robot.model_builder import LAW_NUMERIC, SECTOR_VOLTAGE_STATES, build_model
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
     BENCHES,
@@ -209,9 +216,22 @@ class Simulator:
             # Past the stops the links' force is held at its stop value: the limit does the
             # stopping, and no stiff explicit force is left anywhere for a step to blow up on.
             self._d_stop_low, self._d_stop_high = sorted(self.actuator.mechanism_displacement(stops))
-        self.model = build_model(scene_path(scenario), self.design, self.settings, shuttle_range_m=stops)
+        self._compiled = self._compiled_law()
+        self.callback = "compiled" if self._compiled else "python"
+        """The callback that steps this simulator: ``settings.callback``, or ``"python"`` where
+        the compiled law was asked for and could not be had (a warning said why)."""
+        pieces = len(self._lookup._coef)
+        law_size = (
+            compiled.law_size(len(self.actuator.material.branches), pieces, len(self._lookup._coef[0]))
+            if self._compiled
+            else 0
+        )
+        self.model = build_model(
+            scene_path(scenario), self.design, self.settings, shuttle_range_m=stops, law_size=law_size
+        )
         self.data = mujoco.MjData(self.model)
-        self._views = (self.data.qpos, self.data.ctrl, self.data.act, self.data.act_dot)
+        self._views = (self.data.qpos, self.data.ctrl, self.data.act, self.data.act_dot, self.data.userdata)
+        self._qvel = self.data.qvel
         # Names resolved to ids and addresses once.
         self._shuttle_id = self.model.actuator("shuttle").id
         self._sector_i_id = self.model.actuator("sector_i").id
@@ -232,8 +252,76 @@ class Simulator:
         self._voltages = None
         self._factors_timestep = None  # the timestep the update factors below were made for
         self._frame_body = self.model.body("frame").id
-        self._handle = mjcb.register(self.model, bias=self._shuttle_force)
+        if self._compiled:
+            law = self.model.numeric(LAW_NUMERIC)
+            law.data[:] = self._law_numbers()  # the model's one write, before anything steps it
+            self._handle = mjcb.register(self.model, compiled_bias=self._compiled)
+        else:
+            self._handle = mjcb.register(self.model, bias=self._shuttle_force)
         self.reset()
+
+    def _compiled_law(self):
+        """The loaded compiled law if ``settings.callback`` asks for it and this law has a twin
+        there; else None, with a one-line warning when it was asked for."""
+        if self.settings.callback != "compiled":
+            return None
+        try:
+            if self._load_per_force:
+                raise compiled.CompiledLawUnavailable(
+                    "the compiled law has no loaded links (assembly.membrane_on_links)"
+                )
+            return compiled.load()
+        except compiled.CompiledLawUnavailable as why:
+            warnings.warn(f"callback='compiled' is not available: {why}; stepping with the Python callback",
+                          compiled.CompiledLawWarning, stacklevel=3)  # fmt: skip
+            return None
+
+    def _law_numbers(self) -> list[float]:
+        """This simulator's law in the compiled law's layout (:func:`compiled.law_numbers`)."""
+        kernel, material = self._kernel, self.actuator.material
+        lp, j_a, j_b, mu_a, lz, eps, breakdown, branches = kernel._constants
+        stops = (self._d_stop_low, self._d_stop_high) if self._links else (0.0, 0.0)
+        return compiled.law_numbers(
+            membrane=self._membrane,
+            links=self._links,
+            addresses={
+                "Q_ADR": self._q,
+                "ACT_ADR": self._act,
+                "SECTOR_I_CTRL": self._sector_i_id,
+                "SHUTTLE_CTRL": self._shuttle_id,
+                "PAD_CTRL": self._pad_ctrl_slice.start,
+                "PAD_ACT": self._pad_act_slice.start,
+                "USERDATA": 0,
+            },
+            drive=self.design.drive,
+            pad=self.pad,
+            actuator_reference_v=ACTUATOR_REFERENCE_V,
+            kernel_constants={
+                "PRESTRETCH": lp,
+                "LOCKING_A": j_a,
+                "LOCKING_B": j_b,
+                "MU_A": mu_a,
+                "THICKNESS": lz,
+                "PERMITTIVITY": eps,
+                "BREAKDOWN": breakdown,
+                "LENGTH_I": kernel._l_i0,
+                "LENGTH_II": kernel._l_ii0,
+                "WIDTH": kernel._width,
+            },
+            branches=[
+                (mu, rate, tau) for (mu, rate), (_, tau) in zip(branches, material.branches, strict=True)
+            ],
+            lookup_breaks=self._lookup._breaks,
+            lookup_coefficients=self._lookup._coef,
+            links_range={
+                "D_BONDED": self._d_bonded,
+                "DIRECTION": self._direction,
+                "D_LOW": self._d_low,
+                "D_HIGH": self._d_high,
+                "STOP_LOW": stops[0],
+                "STOP_HIGH": stops[1],
+            },
+        )
 
     # --- callbacks (hot path: floats only) -------------------------------------------------
 
@@ -271,7 +359,9 @@ class Simulator:
         # through views made once (each d.qpos access builds a new array object), as Python
         # floats (numpy scalar arithmetic would double the kernel's cost); any other MjData of
         # this model goes the general way, with the same arithmetic.
-        qpos, ctrl, act, act_dot = self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot)
+        qpos, ctrl, act, act_dot, travel = (
+            self._views if d is self.data else (d.qpos, d.ctrl, d.act, d.act_dot, d.userdata)
+        )
         u = qpos[self._q].item()
         a = self._act
         dt = self._opt.timestep  # m is self.model: the callback is registered for it alone
@@ -300,6 +390,12 @@ class Simulator:
             rates.append((_charged(volts, command, pad_ramp, pad_decay) - volts) / dt)
             rates.append((target - level) * (engage if target > level else release) / dt)
         act_dot[self._pad_act_slice] = rates
+        # The shuttle's travel since the run last set it (travel_m): a cycle's stroke without
+        # a Python look at every step.
+        if u < travel[0]:
+            travel[0] = u
+        if u > travel[1]:
+            travel[1] = u
         if not self._membrane:
             force = 0.0
         if self._links:
@@ -490,6 +586,8 @@ class Simulator:
             ValueError: The membrane's law refuses the state (a network at its locking limit),
                 as the callback would at the next step.
         """
+        if self._compiled:
+            return self._compiled.shuttle_forces_n(self.model, self.data)
         act = self.data.act
         u = self.data.qpos[self._q].item()
         a = self._act
@@ -540,18 +638,23 @@ class Simulator:
         Blowing up is: a non-finite state; MuJoCo resetting the data itself (it does so on a
         NaN or huge acceleration, which would otherwise restart the run silently at t = 0);
         or the actuator law refusing its inputs inside a callback (a ValueError or an
-        arithmetic error there means the state left the law's domain, not bad user input).
+        arithmetic error there, or the compiled law's ``mujoco.FatalError``, means the state
+        left the law's domain, not bad user input). The state is checked after the last of the
+        ``nstep`` steps.
         """
         self.apply(voltages)
         data, before = self.data, self.data.time
         try:
             mujoco.mj_step(self.model, data, nstep)
-        except (ValueError, ArithmeticError) as error:
+        except (ValueError, ArithmeticError, mujoco.FatalError) as error:
+            if isinstance(error, mujoco.FatalError) and str(error).startswith("t="):
+                raise SimulationError(str(error)) from error  # the law's own SimulationError
             raise SimulationError(
                 f"t={data.time:.6g} s: the actuator law failed inside a callback ({self.settings_text()}): "
                 f"{error}"
             ) from error
-        if data.time <= before:
+        # After a reset MuJoCo starts again from t = 0: the clock ends short of nstep steps on.
+        if data.time < before + (nstep - 0.5) * self._opt.timestep:
             raise SimulationError(
                 f"t={before:.6g} s: MuJoCo reset the simulation after an unstable step "
                 f"({self.settings_text()})"
@@ -559,6 +662,17 @@ class Simulator:
         qpos = self._views[0]
         if not (math.isfinite(qpos[self._frame_x]) and math.isfinite(qpos[self._q])):
             raise SimulationError(f"t={data.time:.6g} s: state not finite ({self.settings_text()})")
+
+    @property
+    def travel_m(self) -> tuple[float, float]:
+        """``(least, greatest)`` shuttle displacement u (m) that the steps since
+        :meth:`reset_travel` have started from: the law records it at every step."""
+        least, greatest = self._views[4].tolist()
+        return least, greatest
+
+    def reset_travel(self) -> None:
+        """Start :attr:`travel_m` again from the present displacement."""
+        self._views[4][:] = self.data.qpos[self._q]
 
     def settings_text(self) -> str:
         """``timestep ... s, integrator ...``, for error messages."""
@@ -755,17 +869,22 @@ def simulate(
         the design run differs from the calibrated one) and ``design_sha256`` (its digest).
 
         ``fell`` (always present): the robot left its substrate, by the one test of
-        :meth:`Simulator.off_substrate`, which runs after every step; the run then stops,
-        ``fell_at_s`` is the simulated time of that step (s; None when it did not fall),
+        :meth:`Simulator.off_substrate`, which runs after every sample (``sample_every_s``) and
+        every step taken alone (each step of a ``controller``, the gait's next to its edges);
+        the run then stops, ``fell_at_s`` is the simulated time of that check (s; None when it
+        did not fall),
         ``fell_reason`` the test's sentence (None when it did not fall), and the per-cycle
         crawl numbers, which would describe a fall, are None: ``speed_mm_s``, ``stride_mm``,
         ``shuttle_stroke_mm``, ``crossed``, ``slid_back`` and ``max_slip_mm``. The time
         series then end at the fall (at the last sample before it).
 
-        The time series (:class:`Run`'s fields) are read after the step that ends at each sample
-        time and never written back, so they change no simulated number; recording them costs
-        about 40 us a sample (the forces from the callback's kernels, :meth:`Simulator.shuttle_forces_n`),
-        a few per cent of a run at the default 1 ms sampling.
+        The gait's steps between samples go to MuJoCo in one ``mj_step`` call where no gait
+        edge lies among them (the law records the shuttle's travel for the stroke at every
+        step), so the Python work is per sample, not per step; the trajectory is the same bit
+        for bit as stepping one at a time. The time series (:class:`Run`'s fields) are read
+        after the step that ends at each sample time and never written back, so they change no
+        simulated number; the forces come from the law's own evaluation of the sampled state
+        (:meth:`Simulator.shuttle_forces_n`).
 
     Raises:
         SimulationError: The run diverged (:meth:`Simulator.step`, :meth:`Simulator.check_warnings`,
@@ -807,21 +926,42 @@ def simulate(
         n = 0
         cycle_x, strokes = [sim.frame_x_m], []
         fell, fell_at_s = None, None  # why and when the robot left the substrate
+        # The gait is piecewise constant in time, so the steps up to the next sample go to
+        # MuJoCo in one call when the gait gives the same voltages before the first and the
+        # last of them: in fewer steps than its shorter phase, each of its voltages changes
+        # at most once, so equal ends mean no edge between. A controller is asked every step.
+        longest_batch = 1
+        if controller is gait:
+            shorter_phase_s = min(gait.phase_split, 1.0 - gait.phase_split) * gait.period_s
+            longest_batch = max(1, min(every, math.ceil(shorter_phase_s / dt) - 1))
         try:
             for cycle, end in enumerate(cycle_ends):
-                lo, hi = math.inf, -math.inf
-                for k in range(end - (cycle_ends[cycle - 1] if cycle else 0)):
-                    voltages = controller(sim.data.time, sim)
-                    sim.step(voltages)
+                steps_in_cycle = end - (cycle_ends[cycle - 1] if cycle else 0)
+                k = 0  # steps done in this cycle
+                while k < steps_in_cycle:
+                    # Step k is sampled if k % every == 0: the batch ends at the next such step.
+                    last = min(steps_in_cycle - 1, -(-k // every) * every, k + longest_batch - 1)
+                    time_s = sim.data.time
+                    voltages = controller(time_s, sim)
+                    batch = last - k + 1
+                    if batch > 1:
+                        last_time_s = time_s
+                        for _ in range(batch - 1):
+                            last_time_s += dt  # MuJoCo's clock, added up the way it adds it
+                        if gait(last_time_s) != voltages:
+                            batch = 1  # an edge inside: up to it one step at a time
+                    sim.step(voltages, batch)
+                    k += batch
                     u = sim.shuttle_u_m
-                    lo, hi = min(lo, u), max(hi, u)
-                    if k % every == 0:
+                    if k == 1:
+                        sim.reset_travel()  # the cycle's stroke counts from its first step on
+                    if (k - 1) % every == 0:
                         buffer[:, n] = _sample(sim, u, voltages)
                         n += 1
                         if gap is not None:
                             touched_ceiling = touched_ceiling or gap.touched(sim.data)
-                    # Every step: a robot off its substrate (fallen, flipped, slid off) is not
-                    # crawling, and simulating its fall any longer is wasted time.
+                    # At every sample: a robot off its substrate (fallen, flipped, slid off) is
+                    # not crawling, and simulating its fall any longer is wasted time.
                     fell = sim.off_substrate()
                     if fell is not None:
                         fell_at_s = float(sim.data.time)
@@ -830,7 +970,8 @@ def simulate(
                 if fell is not None:
                     break
                 cycle_x.append(sim.frame_x_m)
-                strokes.append(hi - lo)
+                lo, hi = sim.travel_m  # the states the cycle's steps started from, after its first
+                strokes.append(max(hi, u) - min(lo, u))
                 bar.update(gait.period_s)
         except SimulationError as error:
             # The samples up to the failure are what a researcher diagnosing it needs.
@@ -892,13 +1033,15 @@ def _sample(sim: Simulator, u: float, voltages: Voltages) -> tuple:
         # SimulationError; a sample must not change how (or whether) the run fails.
         forces = (math.nan, math.nan)
     sector_i, sector_ii, outer, middle = voltages  # front and rear pads share one supply
-    data, a, ref = sim.data, sim._act, sim.pad.reference_voltage_v
-    # The readings of Simulator's properties, with MjData's arrays read once each.
-    act, qvel = data.act, data.qvel
+    a, ref = sim._act, sim.pad.reference_voltage_v
+    # The readings of Simulator's properties, through its views of MjData made once (each
+    # data.qpos access builds a new array object).
+    qpos, _, act, _, _ = sim._views
+    qvel = sim._qvel
     pads = act[sim._pad_act_slice].tolist()  # (voltage / reference, level) per pad
     return (
-        data.time,
-        sim.frame_x_m,
+        sim.data.time,
+        qpos[sim._frame_x].item(),
         u,
         *pads[1::2],
         qvel[sim._frame_vx].item(),

@@ -1,7 +1,9 @@
 <!--
   Bi-stable thin soft crawler with the Bi-DEA shuttle actuator of user dynamics and user bias,
   driven by the one Python callback of bistable_robot.simulator (mjcb_act_bias), which also sets
-  the rates of the pads' adhesion lag. Compiles without callbacks installed; cannot be stepped
+  the rates of the pads' adhesion lag, or by its compiled twin (bistable_robot/law.c, the same
+  arithmetic in C, callback="compiled"), which reads its parameters from a custom numeric the
+  simulator adds to the compiled model. Compiles without callbacks installed; cannot be stepped
   meaningfully without them (use robot_builtin.xml for that). Bodies and pads: robot_core.xml.
 -->
 <mujoco model="bistable_crawler">

@@ -1,27 +1,30 @@
-"""Step rate of the full model (Python callbacks) against the same scene on built-in actuators,
-and the wall time of the Fig. 11 sweep at the default settings.
+"""Step rate of the crawler on each path of its actuator law, against MuJoCo alone, and the wall
+time of the 14-point Fig. 11 sweep with the Python callback and with the compiled law.
 
-Usage: .venv/bin/python scripts/bench_step_rate.py [--scenario horizontal-paper] [--steps 40000]
-       [--no-sweep]
+Usage: .venv/bin/python scripts/bench_step_rate.py [--scenario horizontal-paper] [--steps 20000]
+       [--repeats 5] [--no-sweep] [-o docs/bench_step_rate.json]
 
-Both runs happen in this one process, interleaved and repeated, and the ratio is taken from
-the best repeat of each (the least disturbed by the rest of the machine). The full model is
-the :class:`bistable_robot.simulator.Simulator`'s MJCF with its callbacks, the baseline the
-same scene with ``robot.xml`` swapped for ``robot_builtin.xml`` (a built-in servo on the
-shuttle, lag-free pads); both are stepped by the same bare ``mj_step`` loop under constant
-controls. The full model is also timed through ``Simulator.step`` (controls and divergence
-checks every step), what a gait run pays; and on the actuator bench (no contacts) the default
-Simulator against the one with the membrane on the links too (``membrane_on_links=True``: the
-loaded links' 2-D table instead of the links' 1-D one), the cost of the loaded links as a
-ratio measured in the same run; and the default membrane (its Maxwell branches) against the
-one-branch law of the paper (``branch_count=1``), the cost of the spectrum's states.
-The sweep is both of the paper's lines (h = 4 and 4.5 mm) at 0.1, 0.2, 0.5, 1 and 2 Hz on
-horizontal paper, one process per core, into a
-temporary CSV. Prints one JSON object.
+All in this one process, the paths interleaved in each repeat (min / median / max over the
+repeats are reported, and each ratio is taken between medians). Every path steps the same
+scene under constant controls (the push of the gait's first phase) in a bare ``mj_step`` loop:
+
+- ``python``: the full model, the shuttle's Python callback (``settings.callback="python"``);
+- ``compiled``: the same model, its compiled twin (``callback="compiled"``, bistable_robot/law.c);
+- ``builtin``: the same scene with ``robot_builtin.xml`` (a built-in servo on the shuttle,
+  lag-free pads): built-in actuators, no callback;
+- ``bare``: the full model with no callback installed (the user actuators get MuJoCo's
+  defaults, gain 1 and bias 0): MuJoCo's own floor for this scene, contacts and solver included.
+
+Then ``simulate`` (the gait, its samples and fall checks) against the bare loop of the same
+model and callback: steps per second of ``simulate`` with the Simulator's construction left out.
+The sweep is ``bistable-robot sweep --frequencies 0.1,0.2,0.5,0.8,1,1.5,2 --param
+bias_m=0.004,0.0045`` through :func:`bistable_robot.sweep.run_sweep` on two processes, into a
+temporary CSV, once per callback. Prints one JSON object (and writes it with ``-o``).
 """
 
 import argparse
 import json
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -29,116 +32,137 @@ from pathlib import Path
 import mujoco
 from bistable_robot.models import MODELS_DIR
 
+from bistable_robot.atomic import atomic_write
 from bistable_robot.design import calibrated_design
 from bistable_robot.gait import Voltages
 from bistable_robot.model_builder import build_model
 from bistable_robot.scenes import SimSettings
-from bistable_robot.simulator import SCENARIOS, Simulator
+from bistable_robot.simulator import SCENARIOS, Simulator, simulate
 
 PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
+FIG11_FREQUENCIES = [0.1, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0]
+FIG11_BIASES = [0.004, 0.0045]
 
 
-def builtin_model(scenario: str) -> mujoco.MjModel:
-    """The scene with the built-in shuttle servo instead of the user actuator, built for the
-    same (calibrated) design as the full model."""
-    path = MODELS_DIR / SCENARIOS[scenario]
-    return build_model(path, calibrated_design(), SimSettings(), builtin=True)
-
-
-def rate_full(sim: Simulator, steps: int) -> float:
-    """The full model in the same bare ``mj_step`` loop as the baseline (controls set once)."""
-    sim.reset()
-    sim.apply(PUSH)
-    model, data = sim.model, sim.data
+def _loop(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
     start = time.perf_counter()
     for _ in range(steps):
         mujoco.mj_step(model, data)
     return steps / (time.perf_counter() - start)
 
 
-def rate_simulator_step(sim: Simulator, steps: int) -> float:
-    """The full model through ``Simulator.step`` (controls, divergence checks): what a gait run pays."""
-    sim.reset()
-    start = time.perf_counter()
-    for _ in range(steps):
-        sim.step(PUSH)
-    return steps / (time.perf_counter() - start)
+def rate_law(scenario: str, callback: str, steps: int) -> float:
+    """The full model with its law (``callback``) in a bare ``mj_step`` loop, controls set once."""
+    with Simulator(scenario, callback=callback) as sim:
+        assert sim.callback == callback, f"callback={callback!r} is not available here"
+        sim.apply(PUSH)
+        return _loop(sim.model, sim.data, steps)
 
 
-def rate_builtin(model: mujoco.MjModel, steps: int) -> float:
+def rate_bare(scenario: str, steps: int) -> float:
+    """The full model with no callback installed: MuJoCo's floor for the scene."""
+    with Simulator(scenario) as sim:
+        sim.apply(PUSH)
+        model, data = sim.model, sim.data
+    return _loop(model, data, steps)  # unregistered: the slot is empty
+
+
+def rate_builtin(scenario: str, steps: int) -> float:
+    """The scene with built-in actuators (robot_builtin.xml), for the same design."""
+    model = build_model(MODELS_DIR / SCENARIOS[scenario], calibrated_design(), SimSettings(), builtin=True)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     data.ctrl[:] = 0.0
     data.ctrl[model.actuator("shuttle").id] = 0.004
     for name in ("pad_front_adhesion", "pad_rear_adhesion"):
         data.ctrl[model.actuator(name).id] = 1.0
+    return _loop(model, data, steps)
+
+
+def rate_simulate(scenario: str, callback: str, cycles: int) -> float:
+    """Steps per second of ``simulate`` at 1 Hz, the Simulator's construction left out."""
     start = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data)
-    return steps / (time.perf_counter() - start)
+    Simulator(scenario, callback=callback).close()
+    construction = time.perf_counter() - start
+    start = time.perf_counter()
+    run = simulate(scenario, frequency=1.0, cycles=cycles, callback=callback)
+    elapsed = time.perf_counter() - start - construction
+    return round(cycles / run.summary["timestep"]) / elapsed
+
+
+def _spread(rates: list[float]) -> dict:
+    return {"min": min(rates), "median": statistics.median(rates), "max": max(rates)}
+
+
+def sweep_wall_s(callback: str) -> dict:
+    from bistable_robot.sweep import default_cycles, run_sweep
+
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        rows = run_sweep(
+            "horizontal-paper",
+            FIG11_FREQUENCIES,
+            {"bias_m": FIG11_BIASES, "callback": [callback]},
+            output=Path(folder) / "fig11.csv",
+            progress=False,
+        )
+        wall = time.perf_counter() - start
+    failed = [row for row in rows if row.get("error")]
+    if failed:
+        raise SystemExit(f"error: {len(failed)} sweep points failed, e.g. {failed[0]['error']}")
+    simulated = len(FIG11_BIASES) * sum(default_cycles(f) / f for f in FIG11_FREQUENCIES)
+    return {"points": len(rows), "wall_s": wall, "simulated_s": simulated}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="horizontal-paper", choices=sorted(SCENARIOS))
-    parser.add_argument("--steps", type=int, default=40000)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--cycles", type=int, default=2, help="cycles of the simulate runs (1 Hz)")
     parser.add_argument("--no-sweep", action="store_true", help="skip the Fig. 11 sweep timing")
+    parser.add_argument("-o", "--output", help="also write the JSON here")
     args = parser.parse_args()
-    baseline = builtin_model(args.scenario)
-    full, builtin, wrapped, one_branch, bench, bench_loaded = [], [], [], [], [], []
-    with Simulator(args.scenario) as sim, Simulator(args.scenario, branch_count=1) as sim_one:
-        for _ in range(args.repeats):
-            builtin.append(rate_builtin(baseline, args.steps))
-            full.append(rate_full(sim, args.steps))
-            wrapped.append(rate_simulator_step(sim, args.steps))
-            one_branch.append(rate_simulator_step(sim_one, args.steps))
-    # The loaded links against the default on the actuator bench (frame welded, no contacts):
-    # on the floor the loaded robot is thrown off it under the push, and fewer contacts would
-    # make its steps look cheaper than the callback is.
-    with (
-        Simulator("bench-actuator") as plain,
-        Simulator("bench-actuator", membrane_on_links=True) as on_links,
-    ):
-        for _ in range(args.repeats):
-            bench.append(rate_simulator_step(plain, args.steps))
-            bench_loaded.append(rate_simulator_step(on_links, args.steps))
-    sweep = {}
+    paths = {
+        "python": lambda: rate_law(args.scenario, "python", args.steps),
+        "compiled": lambda: rate_law(args.scenario, "compiled", args.steps),
+        "builtin": lambda: rate_builtin(args.scenario, args.steps),
+        "bare": lambda: rate_bare(args.scenario, args.steps),
+        "simulate_python": lambda: rate_simulate(args.scenario, "python", args.cycles),
+        "simulate_compiled": lambda: rate_simulate(args.scenario, "compiled", args.cycles),
+    }
+    with Simulator(args.scenario) as sim:
+        timestep_s = sim.model.opt.timestep
+    rates = {name: [] for name in paths}
+    for _ in range(args.repeats):
+        for name, measure in paths.items():
+            rates[name].append(measure())
+    median = {name: statistics.median(r) for name, r in rates.items()}
+    result = {
+        "scenario": args.scenario,
+        "timestep_s": timestep_s,
+        "steps": args.steps,
+        "repeats": args.repeats,
+        "steps_per_s": {name: _spread(r) for name, r in rates.items()},
+        "ratios_of_medians": {
+            "compiled_over_python": median["compiled"] / median["python"],
+            "compiled_step_cost_over_builtin": median["builtin"] / median["compiled"],
+            "compiled_over_bare": median["compiled"] / median["bare"],
+            "python_over_bare": median["python"] / median["bare"],
+            "simulate_python_over_loop_python": median["simulate_python"] / median["python"],
+            "simulate_compiled_over_loop_compiled": median["simulate_compiled"] / median["compiled"],
+        },
+    }
     if not args.no_sweep:
-        from bistable_robot.sweep import run_sweep
-
-        with tempfile.TemporaryDirectory() as folder:
-            start = time.perf_counter()
-            rows = run_sweep(
-                "horizontal-paper",
-                [0.1, 0.2, 0.5, 1.0, 2.0],
-                {"bias_m": [0.004, 0.0045]},
-                output=Path(folder) / "fig11.csv",
-                progress=False,
-            )
-            sweep = {"fig11_sweep_points": len(rows), "fig11_sweep_wall_s": time.perf_counter() - start}
-    print(
-        json.dumps(
-            {
-                **sweep,
-                "scenario": args.scenario,
-                "steps": args.steps,
-                "timestep_s": baseline.opt.timestep,
-                "builtin_steps_per_s": max(builtin),
-                "full_steps_per_s": max(full),
-                "ratio_full_over_builtin": max(full) / max(builtin),
-                "simulator_step_per_s": max(wrapped),
-                "ratio_simulator_step_over_builtin": max(wrapped) / max(builtin),
-                "simulator_step_one_branch_per_s": max(one_branch),
-                "ratio_default_over_one_branch": max(wrapped) / max(one_branch),
-                "bench_simulator_step_per_s": max(bench),
-                "bench_simulator_step_membrane_on_links_per_s": max(bench_loaded),
-                "ratio_membrane_on_links_over_default": max(bench_loaded) / max(bench),
-                "realtime_factor_full": max(full) * baseline.opt.timestep,
-            },
-            indent=2,
+        result["fig11_sweep"] = {callback: sweep_wall_s(callback) for callback in ("python", "compiled")}
+        sweep = result["fig11_sweep"]
+        result["ratios_of_medians"]["sweep_python_over_compiled_wall"] = (
+            sweep["python"]["wall_s"] / sweep["compiled"]["wall_s"]
         )
-    )
+    text = json.dumps(result, indent=2)
+    if args.output:
+        atomic_write(args.output, text + "\n")
+    print(text)
 
 
 if __name__ == "__main__":

@@ -8,10 +8,12 @@ venv="$root/.venv"
 python="${PYTHON:-python3}"
 
 # Debian packages for headless video: libosmesa6 is MuJoCo's software OpenGL (MUJOCO_GL=osmesa),
-# ffmpeg the encoder mediapy calls (and ffprobe, to check videos). Checked with dpkg first so
-# later runs cost no apt call. Skipped where there is no dpkg (not Debian): the renderer then
-# falls back to EGL and to the imageio-ffmpeg wheel's binary.
-system_packages=(libosmesa6 ffmpeg)
+# ffmpeg the encoder mediapy calls (and ffprobe, to check videos); gcc and libc6-dev build the
+# compiled actuator law (callback="compiled", bistable_robot/law.c) once per machine. Checked
+# with dpkg first so later runs cost no apt call. Skipped where there is no dpkg (not Debian):
+# the renderer then falls back to EGL and to the imageio-ffmpeg wheel's binary, and without a
+# C compiler the compiled law falls back to the Python callback with a warning.
+system_packages=(libosmesa6 ffmpeg gcc libc6-dev)
 if command -v dpkg > /dev/null; then
     missing=()
     for package in "${system_packages[@]}"; do

@@ -43,11 +43,11 @@ def test_vertical_robot_with_its_pads_off_falls_at_the_free_fall_time():
     s = run.summary
     assert s["fell"] is True and s["fell_reason"].startswith("fell:")
     # The test reads the pose of MuJoCo's last kinematics pass, one step old, and runs after
-    # each step: it trips at the first step ending more than one step after the threshold
-    # time, so within [t + dt, t + 2 dt]; 1e-5 s allows for the sub-um settling of the pads
-    # on the wall at the start.
+    # each sample (every 1 ms, the default sample_every_s): it trips at the first sample
+    # ending more than one step after the threshold time, so within [t + dt, t + 2 dt + 1 ms];
+    # 1e-5 s allows for the sub-um settling of the pads on the wall at the start.
     t_fall, dt = free_fall_time_s(MAX_DROP_M), s["timestep"]
-    assert t_fall + dt - 1e-5 <= s["fell_at_s"] <= t_fall + 2 * dt + 1e-5
+    assert t_fall + dt - 1e-5 <= s["fell_at_s"] <= t_fall + 2 * dt + 1e-3 + 1e-5
     for key in ("speed_mm_s", "stride_mm", "shuttle_stroke_mm", "slid_back", "max_slip_mm"):
         assert s[key] is None, key
     # The run stopped at the fall: no time series beyond it.

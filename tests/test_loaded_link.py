@@ -203,9 +203,9 @@ def test_loaded_force_matches_an_independent_bvp_over_the_whole_stroke(bias):
 
 
 def test_table_is_kept_on_disk_read_back_and_rebuilt_when_damaged(tmp_path, monkeypatch):
-    from bistable_robot import loaded_lookup
+    from bistable_robot import disk_cache, loaded_lookup
 
-    monkeypatch.setenv(loaded_lookup.CACHE_ENV, str(tmp_path))
+    monkeypatch.setenv(disk_cache.CACHE_ENV, str(tmp_path))
     params = MechanismParams(bias_m=4e-3, link_width_m=0.3e-3)
     build = loaded_lookup._build.__wrapped__  # past the in-process cache
     first = build(params, -10.0, 10.0, 30, 5)
@@ -223,8 +223,8 @@ def test_table_is_kept_on_disk_read_back_and_rebuilt_when_damaged(tmp_path, monk
     other = build(params, -10.0, 10.0, 30, 6)  # another input, another file
     assert len(list(tmp_path.glob("loaded-links-*.npz"))) == 2
     assert not np.array_equal(other.force(d, q), first.force(d, q))
-    monkeypatch.setenv(loaded_lookup.CACHE_ENV, "off")
-    assert loaded_lookup.cache_folder() is None
+    monkeypatch.setenv(disk_cache.CACHE_ENV, "off")
+    assert disk_cache.cache_folder() is None
 
 
 def test_the_stored_loaded_links_design_loads_and_puts_the_membrane_on_the_links():
