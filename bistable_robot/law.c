@@ -194,9 +194,10 @@ static int evaluate(const mjModel* m, mjData* d, const mjtNum* p, int write, mjt
     const mjtNum* ctrl = d->ctrl;
     act_dot[a] = (charged(v_i, ctrl[(int)p[BR_SECTOR_I_CTRL]], sector_ramp, sector_decay) - v_i) / dt;
     act_dot[a + 1] = (charged(v_ii, ctrl[(int)p[BR_SHUTTLE_CTRL]], sector_ramp, sector_decay) - v_ii) / dt;
-    for (int j = 0; j < 4 * n_branch; j++) {
-      mjtNum tau = branches[3 * (j / 4) + 2];
-      act_dot[a + 2 + j] = rates[j] * (-tau * expm1(-dt / tau) / dt);
+    for (int b = 0; b < n_branch; b++) {
+      mjtNum tau = branches[3 * b + 2];
+      mjtNum exact = -tau * expm1(-dt / tau) / dt; /* the rate's factor to the exact update */
+      for (int j = 4 * b; j < 4 * b + 4; j++) act_dot[a + 2 + j] = rates[j] * exact;
     }
     /* Pads: (voltage, level) each; the level follows (V / V_ref)^n of the voltage reached. */
     mjtNum exponent = p[BR_PAD_EXPONENT];

@@ -17,6 +17,10 @@ scene under constant controls (the push of the gait's first phase) in a bare ``m
 
 Then ``simulate`` (the gait, its samples and fall checks) against the bare loop of the same
 model and callback: steps per second of ``simulate`` with the Simulator's construction left out.
+And, with the Python callback through ``Simulator.step``, what two options of the law cost: the
+membrane on the links (``membrane_on_links=True``, the 2-D table) against the default on the
+actuator bench (no contacts, where the loaded robot is not thrown), and the default membrane
+(its Maxwell branches) against the paper's one-branch law (``branch_count=1``).
 The sweep is ``bistable-robot sweep --frequencies 0.1,0.2,0.5,0.8,1,1.5,2 --param
 bias_m=0.004,0.0045`` through :func:`bistable_robot.sweep.run_sweep` on two processes, into a
 temporary CSV, once per callback. Prints one JSON object (and writes it with ``-o``).
@@ -90,6 +94,15 @@ def rate_simulate(scenario: str, callback: str, cycles: int) -> float:
     return round(cycles / run.summary["timestep"]) / elapsed
 
 
+def rate_simulator_step(scenario: str, steps: int, **overrides) -> float:
+    """``Simulator.step`` one step at a time (controls and divergence checks every step)."""
+    with Simulator(scenario, **overrides) as sim:
+        start = time.perf_counter()
+        for _ in range(steps):
+            sim.step(PUSH)
+        return steps / (time.perf_counter() - start)
+
+
 def _spread(rates: list[float]) -> dict:
     return {"min": min(rates), "median": statistics.median(rates), "max": max(rates)}
 
@@ -130,6 +143,12 @@ def main() -> None:
         "bare": lambda: rate_bare(args.scenario, args.steps),
         "simulate_python": lambda: rate_simulate(args.scenario, "python", args.cycles),
         "simulate_compiled": lambda: rate_simulate(args.scenario, "compiled", args.cycles),
+        "step_one_branch": lambda: rate_simulator_step(args.scenario, args.steps // 2, branch_count=1),
+        "step_default": lambda: rate_simulator_step(args.scenario, args.steps // 2),
+        "bench_default": lambda: rate_simulator_step("bench-actuator", args.steps // 2),
+        "bench_membrane_on_links": lambda: rate_simulator_step(
+            "bench-actuator", args.steps // 2, membrane_on_links=True
+        ),
     }
     with Simulator(args.scenario) as sim:
         timestep_s = sim.model.opt.timestep
@@ -151,6 +170,8 @@ def main() -> None:
             "python_over_bare": median["python"] / median["bare"],
             "simulate_python_over_loop_python": median["simulate_python"] / median["python"],
             "simulate_compiled_over_loop_compiled": median["simulate_compiled"] / median["compiled"],
+            "default_membrane_over_one_branch": median["step_default"] / median["step_one_branch"],
+            "membrane_on_links_over_default": median["bench_membrane_on_links"] / median["bench_default"],
         },
     }
     if not args.no_sweep:
