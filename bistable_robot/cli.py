@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import warnings
 
@@ -205,13 +206,33 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         help="the reduced model for speed sweeps (fidelity=axis: the frame confined to its crawl axis); "
         "its error and cost are in docs/accuracy.md",
     )
+    parser.add_argument("--callback", choices=("python", "compiled"), help=CALLBACK_HELP)
+
+
+CALLBACK_HELP = (
+    "how the actuator law runs each step: the Python callback (default, the reference) or its "
+    "compiled twin (the same numbers bit for bit, faster; needs a C compiler once, else a warning "
+    "and the Python callback)"
+)
+
+
+def _add_callback_for_workers(parser: argparse.ArgumentParser) -> None:
+    """``--callback`` for commands whose runs happen in worker processes (:func:`_callback_to_workers`)."""
     parser.add_argument(
         "--callback",
         choices=("python", "compiled"),
-        help="how the actuator law runs each step: the Python callback (default, the reference) or its "
-        "compiled twin (the same numbers bit for bit, faster; needs a C compiler once, else a warning "
-        "and the Python callback)",
+        help=CALLBACK_HELP + "; sets BISTABLE_ROBOT_CALLBACK, which the worker processes inherit",
     )
+
+
+def _callback_to_workers(args) -> None:
+    """The default callback of this process and the workers it starts (``BISTABLE_ROBOT_CALLBACK``,
+    :data:`bistable_robot.scenes.CALLBACK_ENV`): the numbers are the same either way, so the
+    rows' keys need not change."""
+    if getattr(args, "callback", None):
+        from bistable_robot.scenes import CALLBACK_ENV
+
+        os.environ[CALLBACK_ENV] = args.callback
 
 
 def _run_overrides(args) -> dict:
@@ -322,6 +343,7 @@ def _cmd_view(args) -> int:
 def _cmd_validate(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
+    _callback_to_workers(args)
     from tqdm import tqdm
 
     from bistable_robot import validation
@@ -609,6 +631,7 @@ def _cmd_sweep(args) -> int:
     from bistable_robot.atomic import check_writable
     from bistable_robot.sweep import sweep
 
+    _callback_to_workers(args)
     check_writable(args.output, "-o")
     params: dict[str, list] = {}
     for key, values in args.param:
@@ -680,6 +703,7 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
         "-o", "--output", required=True, help="output CSV file in an existing folder (PNG written next to it)"
     )
     command.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_callback_for_workers(command)
     command.add_argument(
         "--allow-failures",
         action="store_true",
@@ -847,6 +871,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--json", metavar="FILE", help="also write the rows as a JSON list (- for stdout)")
     validate.add_argument("--ids", help="comma-separated row ids to compute (default: all)")
     validate.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    _add_callback_for_workers(validate)
     validate.add_argument(
         "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"
     )

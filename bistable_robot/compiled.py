@@ -112,8 +112,13 @@ def build() -> Path:
     target = folder / f"law-{hashlib.sha256(key.encode()).hexdigest()[:20]}.so"
     if target.is_file():
         return target
-    folder.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=folder) as work:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        scratch = tempfile.TemporaryDirectory(dir=folder)
+    except OSError:  # a cache folder that cannot be written: build in a folder of this process's own
+        folder = Path(tempfile.mkdtemp(prefix="bistable-robot-law-"))
+        target, scratch = folder / target.name, tempfile.TemporaryDirectory(dir=folder)
+    with scratch as work:
         c_file = Path(work) / SOURCE
         c_file.write_text(source)
         built = Path(work) / target.name

@@ -6,6 +6,7 @@ cannot be built (no C compiler): then the reason is the skip's; CI sets
 BISTABLE_ROBOT_REQUIRE_COMPILED=1 (.ci/run), which turns that skip into a failure.
 """
 
+import csv
 import json
 import os
 import warnings
@@ -207,6 +208,14 @@ def test_without_a_compiler_it_warns_once_and_steps_in_python(monkeypatch, tmp_p
         compiled._loaded.cache_clear()
 
 
+def test_a_cache_folder_that_cannot_be_written_builds_elsewhere(monkeypatch, tmp_path):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder")
+    monkeypatch.setenv("BISTABLE_ROBOT_CACHE", str(blocked / "cache"))
+    path = compiled.build()
+    assert path.is_file() and blocked not in path.parents
+
+
 def test_loaded_links_fall_back_to_python_with_a_warning():
     with pytest.warns(compiled.CompiledLawWarning, match="membrane_on_links"):
         sim = Simulator("bench-actuator", callback="compiled", membrane_on_links=True)
@@ -245,3 +254,21 @@ def test_the_environment_names_the_default_callback(monkeypatch):
         SimSettings()
     monkeypatch.delenv(CALLBACK_ENV)
     assert SimSettings().callback == "python"
+
+
+def test_sweep_callback_reaches_its_workers(tmp_path, monkeypatch):
+    """``sweep --callback compiled`` sets the default for the worker processes it starts; the
+    rows are the Python callback's, the same keys included (so a sweep resumes across both)."""
+    from bistable_robot.scenes import CALLBACK_ENV
+
+    monkeypatch.setenv(CALLBACK_ENV, "python")  # restored (unset) after the test
+    rows = []
+    for extra in ([], ["--callback", "compiled"]):
+        out = tmp_path / f"sweep-{len(extra)}.csv"
+        argv = ["sweep", "--scenario", "horizontal-paper", "--frequencies", "2", "--cycles", "2"]
+        assert cli.main([*argv, "--workers", "1", "--no-progress", "-o", str(out), *extra]) == 0
+        with out.open() as f:
+            (row,) = list(csv.DictReader(f))
+        rows.append({k: v for k, v in row.items() if k != "wall_s"})
+    assert os.environ[CALLBACK_ENV] == "compiled"
+    assert rows[1] == rows[0] and float(rows[0]["speed_mm_s"]) > 1.0
