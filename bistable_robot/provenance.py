@@ -22,12 +22,13 @@ them keeps the stored cases."""
 @functools.lru_cache(maxsize=1)
 def package_digest() -> str:
     """sha256 of every source and model file of the package (``*.py`` but
-    :data:`PRESENTATION`, ``*.xml``), by path."""
+    :data:`PRESENTATION`, ``*.xml``, and ``law.c``, the compiled law), by path."""
     from bistable_robot import models
 
     digest = hashlib.sha256()
     for root in (Path(__file__).resolve().parent, Path(models.__file__).resolve().parent):
-        paths = (p for p in root.rglob("*") if p.suffix in (".py", ".xml") and p.name not in PRESENTATION)
+        sources = (p for p in root.rglob("*") if p.suffix in (".py", ".xml", ".c"))
+        paths = (p for p in sources if p.name not in PRESENTATION)
         for path in sorted(p for p in paths if p.is_file()):
             digest.update(
                 f"{root.name}/{path.relative_to(root)}".encode() + b"\0" + path.read_bytes() + b"\0"
