@@ -16,6 +16,7 @@ import numpy as np
 
 from bistable_robot._checks import require_positive
 from bistable_robot.gait import Voltages
+from bistable_robot.scenes import study_callback
 from bistable_robot.simulator import Simulator
 
 VOLTAGE_V = 4000.0
@@ -25,6 +26,7 @@ OFF = Voltages(0.0, 0.0, 0.0, 0.0)
 
 
 def _actuator_bench(bias_m: float | None, **settings) -> Simulator:
+    settings.setdefault("callback", study_callback())
     if bias_m is None:
         return Simulator("bench-actuator", links=False, **settings)
     return Simulator("bench-actuator", bias_m=bias_m, **settings)
@@ -121,6 +123,7 @@ def mechanism_drag(bias_m: float, *, speed_m_s: float = 1e-4, samples: int = 200
         servo applies along +d (the load cell), ``samples`` points.
     """
     require_positive("speed_m_s", speed_m_s)
+    settings.setdefault("callback", study_callback())
     with Simulator("bench-mechanism", bias_m=bias_m, membrane=False, **settings) as sim:
         model, data = sim.model, sim.data
         drag = model.actuator("drag").id

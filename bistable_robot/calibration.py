@@ -143,6 +143,7 @@ def _drag_forces(design: RobotDesign, rows: Sequence[BenchRow]) -> np.ndarray:
 
 def _crawl_speed(design: RobotDesign, row: BenchRow) -> float:
     """Crawl speed (m/s) of the MuJoCo model on horizontal ``row.substrate``; NaN if it fell."""
+    from bistable_robot.scenes import study_callback
     from bistable_robot.simulator import simulate  # MuJoCo only for this test
 
     summary = simulate(
@@ -150,6 +151,10 @@ def _crawl_speed(design: RobotDesign, row: BenchRow) -> float:
         frequency=row.frequency_hz,
         cycles=crawl_cycles(row.frequency_hz),
         design=design,
+        callback=study_callback(),
+        # The fit's crawls at the fine step throughout, the accuracy study's reference for the
+        # adaptive step (within 0.2 % of it): a calibration is made once and consumes its datum.
+        coarse_timestep=0,
     ).summary
     return math.nan if summary["fell"] else summary["speed_mm_s"] * 1e-3
 

@@ -53,6 +53,16 @@ def _bias_millimetres(text: str) -> float:
     return bias
 
 
+def _cycles(text: str) -> int | str:
+    """argparse type: a whole number of cycles, or ``auto``."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of cycles or 'auto'") from None
+
+
 def _kilovolts(text: str) -> float:
     """argparse type: a voltage given in kV, returned in V."""
     try:
@@ -199,6 +209,7 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "--bias", dest="bias_m", type=_bias_millimetres, help="shuttle bias h in mm (default 4)"
     )
     parser.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
+    _add_step_arguments(parser)
     parser.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
     parser.add_argument(
         "--fast",
@@ -207,6 +218,35 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "its error and cost are in docs/accuracy.md",
     )
     parser.add_argument("--callback", choices=("python", "compiled"), help=CALLBACK_HELP)
+
+
+def _add_step_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--coarse-timestep`` and ``--fine-window``: the step a gait run takes away from its edges."""
+    parser.add_argument(
+        "--coarse-timestep",
+        dest="coarse_timestep",
+        type=float,
+        metavar="SECONDS",
+        help="the step in s taken away from the gait's edges, a whole multiple of the timestep; 0: every "
+        "step at the timestep (default 0.0005 on the crawl scenes at their own timestep, else 0)",
+    )
+    parser.add_argument(
+        "--fine-window",
+        dest="fine_window_s",
+        type=float,
+        metavar="SECONDS",
+        help="how long in s the timestep is kept after each change of a commanded voltage (default 0.35, "
+        "or 3.6 pad release times where longer)",
+    )
+
+
+STEP_KEYS = ("coarse_timestep", "fine_window_s")
+"""The settings of :func:`_add_step_arguments`, as overrides."""
+
+
+def _step_overrides(args) -> dict:
+    """``--coarse-timestep`` and ``--fine-window`` as overrides, where given."""
+    return {key: getattr(args, key) for key in STEP_KEYS if getattr(args, key, None) is not None}
 
 
 CALLBACK_HELP = (
@@ -221,24 +261,27 @@ def _add_callback_for_workers(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--callback",
         choices=("python", "compiled"),
-        help=CALLBACK_HELP + "; sets BISTABLE_ROBOT_CALLBACK, which the worker processes inherit",
+        help="how the actuator law runs each step: the compiled law (default here: the same numbers as "
+        "the Python callback bit for bit, faster; without a C compiler a warning and the Python "
+        "callback) or the Python callback, the reference; sets BISTABLE_ROBOT_CALLBACK, which the "
+        "worker processes inherit",
     )
 
 
 def _callback_to_workers(args) -> None:
-    """The default callback of this process and the workers it starts (``BISTABLE_ROBOT_CALLBACK``,
-    :data:`bistable_robot.scenes.CALLBACK_ENV`): the numbers are the same either way, so the
-    rows' keys need not change."""
-    if getattr(args, "callback", None):
-        from bistable_robot.scenes import CALLBACK_ENV
+    """The callback of this process and the workers it starts (``BISTABLE_ROBOT_CALLBACK``,
+    :data:`bistable_robot.scenes.CALLBACK_ENV`): ``--callback``, else the environment's, else the
+    compiled law (:func:`bistable_robot.scenes.study_callback`). The numbers are the same
+    either way, so the rows' keys need not change."""
+    from bistable_robot.scenes import CALLBACK_ENV, study_callback
 
-        os.environ[CALLBACK_ENV] = args.callback
+    os.environ[CALLBACK_ENV] = study_callback(getattr(args, "callback", None))
 
 
 def _run_overrides(args) -> dict:
     """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
     overrides = _overrides(args)
-    for key in ("bias_m", "timestep", "integrator", "callback"):
+    for key in ("bias_m", "timestep", "integrator", "callback", *STEP_KEYS):
         if getattr(args, key) is not None:
             overrides[key] = getattr(args, key)
     if args.reverse:
@@ -368,7 +411,9 @@ def _cmd_validate(args) -> int:
                 bar.total = total
                 bar.update(done - bar.n)
 
-            table = validation.validate(ids, executor=pool, progress=progress, design=design)
+            table = validation.validate(
+                ids, executor=pool, progress=progress, design=design, settings=_step_overrides(args)
+            )
     except BaseException:
         stop_executor(pool)  # Ctrl-C or a failed run: no queued run goes on, no worker is left
         raise
@@ -638,7 +683,7 @@ def _cmd_sweep(args) -> int:
         if key in params:
             raise ValueError(f"--param {key} is given twice; list all its values in one: {key}=v1,v2")
         params[key] = values
-    for key, value in _overrides(args).items():  # a fixed override: a parameter of one value
+    for key, value in (_overrides(args) | _step_overrides(args)).items():  # fixed: one value
         if key in params:
             raise ValueError(f"{key} is given both as --param and as --set")
         params[key] = [value]
@@ -698,7 +743,13 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     )
     _add_design_arguments(command, set_help=f"a fixed override of every point, repeatable: {OVERRIDE_HELP}")
     command.add_argument("--workers", type=int, help="worker processes (default: one per core)")
-    command.add_argument("--cycles", type=int, help="cycles per point (default 3 below 0.5 Hz, else 4)")
+    command.add_argument(
+        "--cycles",
+        type=_cycles,
+        help="cycles per point, or auto: until two successive strides agree (default auto, at most 3 "
+        "below 0.5 Hz, else 4)",
+    )
+    _add_step_arguments(command)
     command.add_argument(
         "-o", "--output", required=True, help="output CSV file in an existing folder (PNG written next to it)"
     )
@@ -816,7 +867,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     crawl.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
     crawl.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
-    crawl.add_argument("--cycles", type=int, default=4, help="whole cycles to run, >= 2 (default 4)")
+    crawl.add_argument(
+        "--cycles",
+        type=_cycles,
+        default=4,
+        help="whole cycles to run, >= 2, or auto: until two successive strides agree, at most 6 (default 4)",
+    )
     _add_run_arguments(crawl)
     _add_design_arguments(crawl)
     crawl.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -871,6 +927,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--json", metavar="FILE", help="also write the rows as a JSON list (- for stdout)")
     validate.add_argument("--ids", help="comma-separated row ids to compute (default: all)")
     validate.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    _add_step_arguments(validate)
     _add_callback_for_workers(validate)
     validate.add_argument(
         "--allow-failures", action="store_true", help="exit 0 even if rows failed (default: exit 3)"

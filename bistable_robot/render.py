@@ -694,7 +694,7 @@ def render_video(
         # An upper bound of the travel: one whole stroke a5 - a1 per cycle.
         stroke = equilibria["a5_m"] - equilibria["a1_m"]
         travel = (-1.0 if gait.reverse else 1.0) * stroke * frequency * seconds
-        half_step = 0.5 * model.opt.timestep
+        fine_s = model.opt.timestep
         picture = None
         try:
             picture = FrameRenderer(
@@ -721,9 +721,10 @@ def render_video(
                 with mediapy.VideoWriter(path, shape=(height + rows, width), fps=fps) as writer:
                     bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=not progress)
                     for k in bar:
-                        # Frame k shows the state at k / fps, to within half a timestep.
-                        while data.time < k / fps - half_step:
-                            sim.step(gait(data.time, sim))
+                        # Frame k shows the state at k / fps, to within half a fine step.
+                        until = round(k / fps / fine_s)
+                        while sim.tick < until:
+                            sim.advance(gait, until)
                         sim.check_warnings()
                         tick = time.perf_counter()
                         command = gait(data.time, sim)

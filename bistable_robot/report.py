@@ -297,8 +297,13 @@ def _actuator_numbers(actuator: bidea.BiDEA) -> dict:
     }
 
 
-def bidea_predictions() -> dict:
+def bidea_predictions(sensitivities: dict | None = None, readings: bool = True) -> dict:
     """The quasi-static Bi-DEA and I-DEA numbers of the calibrated model beside the paper's.
+
+    Args:
+        sensitivities: The changes whose numbers to report beside the model's (default
+            :data:`SENSITIVITIES`; ``{}`` for none: each costs two Bi-DEA solves).
+        readings: Whether to report Fig. 6c under both readings (:func:`fig6c_readings`).
 
     Returns:
         A JSON-ready record: ``package_version``; ``settings``; ``table``, one row per number of
@@ -306,9 +311,10 @@ def bidea_predictions() -> dict:
         calibration (:data:`CALIBRATION_IDS`) or prediction, ``rel_error`` = model / paper - 1);
         ``idea``, the I-DEA's stroke and blocked force at 4 kV, stroke curve and pull-in voltage;
         ``bidea``, each bias's :func:`_actuator_numbers` (keys ``h4``, ``h4.5``); ``sensitivity``,
-        the same for each change of :data:`SENSITIVITIES`; ``fig6c_readings``, Fig. 6c under
-        both readings of its axis (:func:`fig6c_readings`).
+        the same for each change of ``sensitivities``; ``fig6c_readings``, Fig. 6c under
+        both readings of its axis (:func:`fig6c_readings`; None without ``readings``).
     """
+    sensitivities = SENSITIVITIES if sensitivities is None else sensitivities
     material, geometry = calibrated_design().membrane, calibrated_design().actuator
     idea = {
         "stroke_4kv_m": dea.step_displacement(ACTUATOR_VOLTAGE_V, material=material, geometry=geometry),
@@ -322,7 +328,7 @@ def bidea_predictions() -> dict:
     model = {f"h{h * 1e3:g}": _actuator_numbers(_bidea(h)) for h in BIASES_M}
     sensitivity = {
         f"{name} h{h * 1e3:g}": _actuator_numbers(_bidea(h, **change))
-        for name, change in SENSITIVITIES.items()
+        for name, change in sensitivities.items()
         for h in BIASES_M
     }
     rows = (
@@ -353,7 +359,7 @@ def bidea_predictions() -> dict:
         "idea": idea,
         "bidea": model,
         "sensitivity": sensitivity,
-        "fig6c_readings": fig6c_readings(),
+        "fig6c_readings": fig6c_readings() if readings else None,
     }
 
 

@@ -65,6 +65,21 @@ a setting passed down every call. The two give the same numbers, so results keye
 stay valid."""
 MIN_STEPS_PER_CYCLE = 100
 """A gait cycle must span at least this many timesteps."""
+COARSE_TIMESTEP_S = 5e-4
+"""The crawl scenes' coarse step (s), taken away from the gait's edges (:class:`SimSettings`).
+What sets the crawl scenes' fine 0.1 ms step is the pad-substrate contact while one pad releases
+and another engages; between those hand-overs the robot sits on settled pads and 0.5 ms is
+converged (``docs/accuracy.md``, ``scripts/accuracy_study.py``)."""
+FINE_WINDOW_S = 0.35
+"""The least time (s) after a change of a commanded voltage that a run keeps the fine step, by
+default: the drive's rise (about 51 ms to 4 kV) and the snap are long over, and the calibrated
+pads (release time 0.095 s) have let go of 97 % of their adhesion. Chosen by the accuracy study
+(``docs/accuracy.md``): every crawl speed within 0.2 % of the all-fine run at 0.1-2 Hz, where
+0.25 s was 1.6 % off at 1.5 Hz and 0.3 s 0.5 % at 1 Hz. A gait whose steps are shorter than
+the window (above about 1.4 Hz) runs fine throughout."""
+FINE_WINDOW_RELEASE_TIMES = 3.6
+"""... and at least this many of the pads' release times, so that slower pads keep the fine
+step until they too have let go (3.6 release times at 0.095 s are 0.34 s)."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +99,16 @@ class SimSettings:
             same trajectories bit for bit, faster; where it cannot be built or loaded, the
             simulator warns in one line and uses the Python callback. None (the default): the
             environment's :data:`CALLBACK_ENV`, else ``"python"``.
+        coarse_timestep: The step (s) a gait run takes away from its edges: the fine step
+            (``timestep``) is kept for ``fine_window_s`` after every change of a commanded
+            voltage, and no coarse step crosses an edge, a sample or a cycle's end. A whole
+            multiple of the fine step, in (0, 0.01]. 0: every step fine (the fixed-step run, bit
+            for bit). None (the default): :data:`COARSE_TIMESTEP_S` on the crawl scenes at
+            their own timestep; with ``timestep`` set, or on a bench, 0 (a timestep asked for
+            is the step taken).
+        fine_window_s: Time (s) after a change of a commanded voltage that the fine step is
+            kept, > 0. None (the default): :data:`FINE_WINDOW_S`, or
+            :data:`FINE_WINDOW_RELEASE_TIMES` of the pads' release time where that is longer.
     """
 
     timestep: float | None = None
@@ -95,6 +120,8 @@ class SimSettings:
     lookup_interpolation: str = "cubic"
     fidelity: str = "full"
     callback: str | None = None
+    coarse_timestep: float | None = None
+    fine_window_s: float | None = None
 
     def __post_init__(self):
         if self.callback is None:
@@ -119,6 +146,10 @@ class SimSettings:
                 raise unknown_name(name, value, allowed)
         if self.impratio is not None:
             require_in_range("impratio", self.impratio, 1.0, math.inf)
+        if self.coarse_timestep is not None and self.coarse_timestep != 0:
+            require_in_range("coarse_timestep", self.coarse_timestep, 0.0, 0.01, low_inclusive=False)
+        if self.fine_window_s is not None:
+            require_in_range("fine_window_s", self.fine_window_s, 0.0, math.inf, low_inclusive=False)
         for name, low in (("noslip_iterations", 0), ("lookup_points", 10)):
             value = getattr(self, name)
             if value is None:
@@ -203,16 +234,78 @@ def run_inputs(
             changes[path] = value
     design = (calibrated_design() if design is None else design).replace(changes)
     settings = dataclasses.replace(SimSettings() if base_settings is None else base_settings, **settings)
+    dt = step_plan(scenario, settings, design).fine_s
     if not gait:
         return RunInputs(design, settings, None)
     run_gait = Gait(frequency_hz=frequency, **gait_fields)
-    dt = settings.timestep or scene_timestep(scenario)
     if run_gait.period_s < MIN_STEPS_PER_CYCLE * dt:
         raise ValueError(
             f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
             f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
         )
     return RunInputs(design, settings, run_gait)
+
+
+def study_callback(callback: str | None = None) -> str:
+    """The law that a study's runs use (sweeps, the validation table, the benches, the
+    calibration's crawls, the trust report): ``callback``, else the environment's
+    :data:`CALLBACK_ENV`, else ``"compiled"``, which steps the Python callback's numbers bit for
+    bit, faster (where it cannot be built the simulator warns in one line and steps Python).
+    A single run (``simulate``, ``crawl``) keeps the Python reference unless asked."""
+    chosen = callback or os.environ.get(CALLBACK_ENV, "").strip() or "compiled"
+    if chosen not in CALLBACKS:
+        raise unknown_name("callback", chosen, CALLBACKS)
+    return chosen
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """The steps of a run: the fine step, the coarse step as a whole number of fine steps, and
+    how many fine steps after a change of a commanded voltage stay fine."""
+
+    window_s: float
+    """The fine window (s) after a change of a commanded voltage (0 when every step is fine)."""
+
+    fine_s: float
+    """The fine step (s): the scene's timestep, or ``settings.timestep``."""
+    coarse_ratio: int
+    """The coarse step in fine steps; 1: every step fine."""
+    window_steps: int
+    """Fine steps kept after a change of a commanded voltage (``fine_window_s``, rounded up)."""
+
+    @property
+    def coarse_s(self) -> float:
+        """The coarse step (s); 0 when every step is fine."""
+        return self.fine_s * self.coarse_ratio if self.coarse_ratio > 1 else 0.0
+
+
+def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> StepPlan:
+    """The :class:`StepPlan` of ``settings`` in ``scenario`` for ``design`` (its pads' release
+    time sets the default window).
+
+    Raises:
+        ValueError: ``coarse_timestep`` is not a whole multiple of the fine step, or below it.
+    """
+    fine = settings.timestep or scene_timestep(scenario)
+    coarse = settings.coarse_timestep
+    if coarse is None:
+        coarse = COARSE_TIMESTEP_S if settings.timestep is None and scenario in SCENARIOS else 0.0
+    ratio = 1
+    if coarse:
+        ratio = round(coarse / fine)
+        if ratio < 1 or abs(ratio * fine - coarse) > 1e-9 * coarse:
+            raise ValueError(
+                f"coarse_timestep={coarse!r} s must be a whole multiple of the timestep {fine:g} s "
+                "(or 0: every step at the timestep)"
+            )
+    window = settings.fine_window_s
+    if window is None:
+        window = max(FINE_WINDOW_S, FINE_WINDOW_RELEASE_TIMES * design.pads.release_time_s)
+    if ratio == 1:
+        window = 0.0
+    return StepPlan(
+        window_s=window, fine_s=fine, coarse_ratio=ratio, window_steps=math.ceil(window / fine - 1e-9)
+    )
 
 
 def unknown_override(kind: str, name) -> ValueError:

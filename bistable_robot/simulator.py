@@ -55,7 +55,7 @@ from bistable_robot._checks import require_bool, require_finite
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.errors import SimulationError
-from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Voltages
+from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Gait, Voltages
 from bistable_robot.model_builder import LAW_NUMERIC, SECTOR_VOLTAGE_STATES, build_model
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
@@ -65,6 +65,7 @@ from bistable_robot.scenes import (
     VERTICAL_SCENARIOS,
     SimSettings,
     run_inputs,
+    step_plan,
     unknown_name,
 )
 
@@ -120,6 +121,15 @@ that slides back steadily (a gait that loses, such as an ideal voltage source's:
 slips up to 6.6 mm in ``docs/crawl_report.md``) is reported as crawling backward
 (``slid_back``), however long the run, and only a faster descent is a fall: 10 mm/s, three times
 the fastest crawl of the model or the paper (3.4 mm/s), reached by a free fall within 1 ms."""
+
+AUTO_MAX_CYCLES = 6
+"""The most cycles ``simulate(cycles="auto")`` runs by default."""
+STRIDE_TOLERANCE = 2e-3
+"""Two successive strides agree (``cycles="auto"``) within this fraction of the larger ..."""
+STRIDE_FLOOR_M = 1e-6
+"""... or within this (m), 1 um: the creep scale of a held pad, so that a stride near zero is
+not judged by its smallness."""
+
 
 SUBSTRATE_HALF_SIZE_M = 0.5
 """Half-size (m) of every scene's square substrate plane (``substrate`` geom); a frame centre
@@ -250,7 +260,11 @@ class Simulator:
         self._pad_act_slice = _contiguous("pad activation addresses", tuple(pad_act))
         self._opt = self.model.opt  # a view of the model's options, made once
         self._voltages = None
-        self._factors_timestep = None  # the timestep the update factors below were made for
+        self._factors = {}  # the update factors per timestep (_update_factors)
+        self.plan = step_plan(scenario, self.settings, self.design)
+        """The run's steps (:class:`~bistable_robot.scenes.StepPlan`): :meth:`advance` takes the
+        coarse step away from the commands' changes."""
+        self._coarse_s = self.plan.coarse_s
         self._frame_body = self.model.body("frame").id
         if self._compiled:
             law = self.model.numeric(LAW_NUMERIC)
@@ -332,12 +346,13 @@ class Simulator:
         sector_decay, pad_ramp, pad_decay)``: the drive's charge per step (in control units)
         and bleed factor ``exp(-dt / (R C))``; and per membrane state ``tau_k (1 - exp(-dt /
         tau_k)) / dt``, the factor that turns branch k's rate into its exponential update
-        (stiff branches, tau_k near dt, stay exact; FIELD_NOTES section 5). Made once; again
-        only if the timestep changes."""
-        if timestep_s != self._factors_timestep:
+        (stiff branches, tau_k near dt, stay exact). Made once per timestep a run takes (the
+        fine and the coarse step)."""
+        factors = self._factors.get(timestep_s)
+        if factors is None:
             dt, drive, pad = timestep_s, self.design.drive, self.pad
             branch = [-tau * math.expm1(-dt / tau) / dt for _, tau in self.actuator.material.branches]
-            self._factors = (
+            factors = self._factors[timestep_s] = (
                 tuple(-math.expm1(-dt / tau) for tau in (pad.engage_time_s, pad.release_time_s)),
                 (
                     drive.current_limit_a / drive.sector_capacitance_f * dt / ACTUATOR_REFERENCE_V,
@@ -347,8 +362,7 @@ class Simulator:
                 ),
                 [f for f in branch for _ in range(4)],
             )
-            self._factors_timestep = timestep_s
-        return self._factors
+        return factors
 
     def _shuttle_force(self, m, d, i) -> float:
         # The shuttle's user bias: MuJoCo calls it after every act_dot is computed
@@ -426,6 +440,12 @@ class Simulator:
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         self.data.act[self._xi] = self.actuator.material.prestretch
         self._voltages = None  # the next apply() sets every control
+        self.tick = 0
+        """Fine steps (``plan.fine_s``) since :meth:`reset`: a coarse step counts its ratio."""
+        self.physics_steps = 0
+        """Physics steps taken since :meth:`reset`, fine and coarse: what a run cost."""
+        self._window_end = 0  # the tick up to which advance() keeps the fine step
+        self._commanded = None  # the voltages advance() last commanded
         mujoco.mj_forward(self.model, self.data)
         self._reset_substrate_reference()
 
@@ -632,18 +652,25 @@ class Simulator:
         self._voltages = tuple(voltages)
         self._ctrl_written = ctrl.tolist()
 
-    def step(self, voltages: Voltages, nstep: int = 1) -> None:
+    def step(self, voltages: Voltages, nstep: int = 1, *, coarse: bool = False) -> None:
         """``nstep`` physics steps under ``voltages``; raises SimulationError if the state blows up.
 
-        Blowing up is: a non-finite state; MuJoCo resetting the data itself (it does so on a
-        NaN or huge acceleration, which would otherwise restart the run silently at t = 0);
+        Each step is the fine step (``plan.fine_s``, the model's timestep), or with ``coarse``
+        the coarse one (``plan.coarse_s``, which must be on); :attr:`tick` counts both in fine
+        steps. Blowing up is: a non-finite state; MuJoCo resetting the data itself (it does so
+        on a NaN or huge acceleration, which would otherwise restart the run silently at t = 0);
         or the actuator law refusing its inputs inside a callback (a ValueError or an
         arithmetic error there, or the compiled law's ``mujoco.FatalError``, means the state
         left the law's domain, not bad user input). The state is checked after the last of the
         ``nstep`` steps.
         """
         self.apply(voltages)
-        data, before = self.data, self.data.time
+        data, before, opt = self.data, self.data.time, self._opt
+        fine = opt.timestep
+        if coarse:
+            if not self._coarse_s:
+                raise ValueError("coarse=True needs a coarse step (settings.coarse_timestep)")
+            opt.timestep = self._coarse_s  # the laws read the step from the model, each step
         try:
             mujoco.mj_step(self.model, data, nstep)
         except (ValueError, ArithmeticError, mujoco.FatalError) as error:
@@ -653,8 +680,12 @@ class Simulator:
                 f"t={data.time:.6g} s: the actuator law failed inside a callback ({self.settings_text()}): "
                 f"{error}"
             ) from error
+        finally:
+            opt.timestep = fine  # outside a step the model's timestep is the fine one
+        self.tick += nstep * self.plan.coarse_ratio if coarse else nstep
+        self.physics_steps += nstep
         # After a reset MuJoCo starts again from t = 0: the clock ends short of nstep steps on.
-        if data.time < before + (nstep - 0.5) * self._opt.timestep:
+        if data.time < before + (nstep - 0.5) * (self._coarse_s if coarse else fine):
             raise SimulationError(
                 f"t={before:.6g} s: MuJoCo reset the simulation after an unstable step "
                 f"({self.settings_text()})"
@@ -662,6 +693,62 @@ class Simulator:
         qpos = self._views[0]
         if not (math.isfinite(qpos[self._frame_x]) and math.isfinite(qpos[self._q])):
             raise SimulationError(f"t={data.time:.6g} s: state not finite ({self.settings_text()})")
+
+    def advance(
+        self, command: Gait | Voltages | Callable[[float, Simulator], Voltages], until_tick: int
+    ) -> Voltages:
+        """One ``mj_step`` call toward fine step ``until_tick`` (:attr:`tick`), never past it.
+
+        ``command`` is the gait (a pure function of time: the steps up to ``until_tick`` that
+        give the same voltages go in one call), voltages held over the whole span (an env's
+        action), or a controller asked once per step. The step is the fine one for
+        ``plan.window_steps`` after any change of the commanded voltages (the gait's edges, a
+        new action), else the coarse one where it fits before ``until_tick``; a coarse step
+        never crosses a gait edge (the gait is read at the start of the last fine step it
+        covers). With no coarse step (``plan.coarse_ratio`` 1) the steps are those of a
+        fixed-step loop, bit for bit.
+
+        Returns:
+            The voltages the steps ran under.
+        """
+        tick, left = self.tick, until_tick - self.tick
+        if left < 1:
+            raise ValueError(f"until_tick={until_tick!r} must lie after the present tick {tick}")
+        held = type(command) is Voltages
+        voltages = command if held else command(self.data.time, self)
+        if voltages != self._commanded:  # an edge: the fine step for the window after it
+            self._commanded, self._window_end = voltages, tick + self.plan.window_steps
+        ratio = self.plan.coarse_ratio
+        coarse = ratio > 1 and tick >= self._window_end and left >= ratio
+        span = ratio if coarse else 1
+        if held:
+            n = left // span
+        elif isinstance(command, Gait):
+            # In fewer fine steps than its shorter phase, each of the gait's voltages changes at
+            # most once, so equal voltages at the start of the first and of the last fine step
+            # mean no edge between.
+            shorter_phase_s = min(command.phase_split, 1.0 - command.phase_split) * command.period_s
+            longest = max(1, math.ceil(shorter_phase_s / self.plan.fine_s) - 1)
+            in_window = ratio > 1 and not coarse and tick < self._window_end
+            reach = min(left, self._window_end - tick) if in_window else left
+            n = max(1, min(reach, longest) // span)
+            if n * span > 1 and command(self._clock_after(n, span), self) != voltages:
+                n, coarse, span = 1, False, 1  # an edge inside: up to it one fine step at a time
+        else:
+            n = 1
+        self.step(voltages, n, coarse=coarse)
+        return voltages
+
+    def _clock_after(self, n: int, span: int) -> float:
+        """MuJoCo's clock at the start of the last fine step of ``n`` steps of ``span`` fine steps
+        each, added up the way MuJoCo adds it."""
+        time_s, fine = self.data.time, self.plan.fine_s
+        step = self._coarse_s if span > 1 else fine
+        for _ in range(n - 1):
+            time_s += step
+        if span > 1:
+            time_s += step - fine
+        return time_s
 
     @property
     def travel_m(self) -> tuple[float, float]:
@@ -674,10 +761,15 @@ class Simulator:
         """Start :attr:`travel_m` again from the present displacement."""
         self._views[4][:] = self.data.qpos[self._q]
 
+    @property
+    def integrator(self) -> str:
+        """MuJoCo's integrator of this model, by lower-case name (``implicitfast``)."""
+        return mujoco.mjtIntegrator(self.model.opt.integrator).name[len("mjINT_") :].lower()
+
     def settings_text(self) -> str:
-        """``timestep ... s, integrator ...``, for error messages."""
-        name = mujoco.mjtIntegrator(self.model.opt.integrator).name[len("mjINT_") :].lower()
-        return f"timestep {self.model.opt.timestep:g} s, integrator {name}"
+        """``timestep ... s[, coarse ... s], integrator ...``, for error messages."""
+        coarse = f", coarse {self._coarse_s:g} s" if self._coarse_s else ""
+        return f"timestep {self.plan.fine_s:g} s{coarse}, integrator {self.integrator}"
 
     def check_warnings(self) -> None:
         """Raise SimulationError if MuJoCo has counted any warning since the last reset."""
@@ -826,9 +918,10 @@ def simulate(
     scenario: str,
     *,
     frequency: float,
-    cycles: int = 4,
+    cycles: int | str = 4,
     controller: Callable[[float, Simulator], Voltages] | None = None,
     sample_every_s: float = 1e-3,
+    max_cycles: int = AUTO_MAX_CYCLES,
     progress: bool = False,
     design: RobotDesign | None = None,
     settings: SimSettings | None = None,
@@ -840,12 +933,16 @@ def simulate(
         scenario: A name of :data:`SCENARIOS`.
         frequency: Gait frequency (Hz); a cycle must span at least 100 timesteps.
         cycles: Whole cycles to run (>= 2); the first is left out of the summary (start-up).
+            ``"auto"``: run until two successive strides agree within
+            :data:`STRIDE_TOLERANCE` (relative, or :data:`STRIDE_FLOOR_M`), at least 2 and at
+            most ``max_cycles`` cycles; the summary's ``strides_converged`` says whether they did.
         controller: ``controller(time_s, simulator) -> Voltages`` (or any sequence of four
             finite numbers, V: sector I, sector II, outer pads, middle pad) replacing the gait;
             the gait overrides are then not allowed. Anything else it returns is named in a
             ValueError. Default :class:`~bistable_robot.gait.Gait`.
         sample_every_s: Sampling interval of the returned time series (s); a run keeps at
             most :data:`MAX_SAMPLES` samples.
+        max_cycles: The most cycles ``cycles="auto"`` runs (integer >= 2).
         progress: Show a progress bar with the time left on stderr (tqdm; simulated seconds).
         design: The robot; default :func:`~bistable_robot.design.calibrated_design`.
         settings: The numerical settings; default the scene's.
@@ -864,9 +961,12 @@ def simulate(
         passed the ceiling's far edge by the end of the run; the ceiling was touched at a
         sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes, after the first
         cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began; the
-        largest drop below the highest point reached), ``cycles``, ``timestep``,
-        ``integrator``, ``overrides`` (as given), ``design_changes`` (``{path: value}`` where
-        the design run differs from the calibrated one) and ``design_sha256`` (its digest).
+        largest drop below the highest point reached), ``cycles`` (run), ``strides_mm`` (every
+        cycle's advance, the first included), ``strides_converged`` (with ``cycles="auto"``,
+        else None), ``timestep`` (the fine step, s), ``coarse_timestep`` (s, 0 when every step
+        was fine), ``physics_steps`` (fine and coarse), ``fine_window_s``, ``integrator``, ``callback`` (the law that stepped it),
+        ``overrides`` (as given), ``design_changes`` (``{path: value}`` where the design run
+        differs from the calibrated one) and ``design_sha256`` (its digest).
 
         ``fell`` (always present): the robot left its substrate, by the one test of
         :meth:`Simulator.off_substrate`, which runs after every sample (``sample_every_s``) and
@@ -896,8 +996,11 @@ def simulate(
     """
     if not (isinstance(sample_every_s, int | float) and math.isfinite(sample_every_s) and sample_every_s > 0):
         raise ValueError(f"sample_every_s={sample_every_s!r} must be a finite number of seconds > 0")
-    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 2:
-        raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
+    auto = cycles == "auto"
+    if auto:
+        cycles = _whole_cycles("max_cycles", max_cycles)
+    else:
+        cycles = _whole_cycles("cycles", cycles, "auto")
     gait_args = sorted(k for k in overrides if k in GAIT_NAMES)
     if controller is not None and gait_args:
         raise ValueError(f"gait overrides {gait_args} cannot be combined with a controller")
@@ -921,46 +1024,28 @@ def simulate(
         every = max(1, round(sample_every_s / dt))
         steps = np.diff([0, *cycle_ends])
         # One float64 buffer for every series, sized for the whole run (a sample per `every`
-        # steps of each cycle, from its first): 160 bytes a sample, no per-sample objects.
+        # fine steps of each cycle, from its first): 160 bytes a sample, no per-sample objects.
         buffer = np.empty((_SERIES, int(np.sum(-(-steps // every)))))
         n = 0
         cycle_x, strokes = [sim.frame_x_m], []
         fell, fell_at_s = None, None  # why and when the robot left the substrate
-        # The gait is piecewise constant in time, so the steps up to the next sample go to
-        # MuJoCo in one call when the gait gives the same voltages before the first and the
-        # last of them: in fewer steps than its shorter phase, each of its voltages changes
-        # at most once, so equal ends mean no edge between. A controller is asked every step.
-        longest_batch = 1
-        if controller is gait:
-            shorter_phase_s = min(gait.phase_split, 1.0 - gait.phase_split) * gait.period_s
-            longest_batch = max(1, min(every, math.ceil(shorter_phase_s / dt) - 1))
+        converged = False if auto else None
         try:
-            for cycle, end in enumerate(cycle_ends):
-                steps_in_cycle = end - (cycle_ends[cycle - 1] if cycle else 0)
-                k = 0  # steps done in this cycle
-                while k < steps_in_cycle:
-                    # Step k is sampled if k % every == 0: the batch ends at the next such step.
-                    last = min(steps_in_cycle - 1, -(-k // every) * every, k + longest_batch - 1)
-                    time_s = sim.data.time
-                    voltages = controller(time_s, sim)
-                    batch = last - k + 1
-                    if batch > 1:
-                        last_time_s = time_s
-                        for _ in range(batch - 1):
-                            last_time_s += dt  # MuJoCo's clock, added up the way it adds it
-                        if gait(last_time_s) != voltages:
-                            batch = 1  # an edge inside: up to it one step at a time
-                    sim.step(voltages, batch)
-                    k += batch
+            for end in cycle_ends:
+                start = sim.tick
+                sample = start + 1  # the fine step after which the next sample is taken
+                while sim.tick < end:
+                    voltages = sim.advance(controller, min(end, sample))
                     u = sim.shuttle_u_m
-                    if k == 1:
+                    if sim.tick == start + 1:
                         sim.reset_travel()  # the cycle's stroke counts from its first step on
-                    if (k - 1) % every == 0:
+                    if sim.tick == sample:
                         buffer[:, n] = _sample(sim, u, voltages)
                         n += 1
+                        sample += every
                         if gap is not None:
                             touched_ceiling = touched_ceiling or gap.touched(sim.data)
-                    # At every sample: a robot off its substrate (fallen, flipped, slid off) is
+                    # After every call: a robot off its substrate (fallen, flipped, slid off) is
                     # not crawling, and simulating its fall any longer is wasted time.
                     fell = sim.off_substrate()
                     if fell is not None:
@@ -973,6 +1058,9 @@ def simulate(
                 lo, hi = sim.travel_m  # the states the cycle's steps started from, after its first
                 strokes.append(max(hi, u) - min(lo, u))
                 bar.update(gait.period_s)
+                if auto and len(cycle_x) > 2 and _strides_agree(cycle_x[-3:]):
+                    converged = True
+                    break
         except SimulationError as error:
             # The samples up to the failure are what a researcher diagnosing it needs.
             error.partial_run = _run_of(
@@ -983,15 +1071,15 @@ def simulate(
                     "frequency_hz": frequency,
                     "partial": True,
                     "error": str(error),
-                    "cycles": int(cycles),
-                    "timestep": dt,
-                    "integrator": sim.settings_text().rsplit(" ", 1)[1],
+                    "cycles": len(cycle_x) - 1,
+                    **_step_summary(sim),
                     "overrides": dict(overrides),
                 },
             )
             raise
         times, xs = buffer[0, :n], buffer[1, :n]
         # A fallen robot's per-cycle crawl numbers would describe its fall: None instead.
+        run_cycles = len(cycle_x) - 1
         advance = None if fell else np.diff(cycle_x)[1:]
         summary = {
             "scenario": scenario,
@@ -1013,15 +1101,46 @@ def simulate(
                 summary["slid_back"] = bool(np.any(advance < -SLID_BACK_M))
                 summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
         summary |= {
-            "cycles": int(cycles),
-            "timestep": dt,
-            "integrator": sim.settings_text().rsplit(" ", 1)[1],
+            "cycles": run_cycles,
+            "strides_mm": (np.diff(cycle_x) * 1e3).tolist(),
+            "strides_converged": converged,
+            **_step_summary(sim),
             "overrides": dict(overrides),
             # The design run, as its changes from the calibrated one and its identity.
             "design_changes": sim.design.changes_from(calibrated_design()),
             "design_sha256": sim.design.digest,
         }
     return _run_of(buffer, n, summary)
+
+
+def _whole_cycles(name: str, value, also: str = "") -> int:
+    """``value`` as an integer >= 2, or a ValueError naming ``name`` (and ``also``, allowed too)."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or int(value) != value or value < 2:
+        alternative = f" or {also!r}" if also else ""
+        raise ValueError(
+            f"{name}={value!r} must be an integer >= 2{alternative} (the first cycle is left out)"
+        )
+    return int(value)
+
+
+def _strides_agree(positions: list[float]) -> bool:
+    """Whether the two strides between three successive cycle ends (m) agree
+    (:data:`STRIDE_TOLERANCE`, :data:`STRIDE_FLOOR_M`)."""
+    first, second = positions[1] - positions[0], positions[2] - positions[1]
+    return abs(second - first) <= max(STRIDE_TOLERANCE * max(abs(first), abs(second)), STRIDE_FLOOR_M)
+
+
+def _step_summary(sim: Simulator) -> dict:
+    """The summary's account of how a run was stepped, read from its settings."""
+    plan = sim.plan
+    return {
+        "timestep": plan.fine_s,
+        "coarse_timestep": plan.coarse_s,
+        "physics_steps": sim.physics_steps,
+        "fine_window_s": plan.window_s,
+        "integrator": sim.integrator,
+        "callback": sim.callback,
+    }
 
 
 def _sample(sim: Simulator, u: float, voltages: Voltages) -> tuple:

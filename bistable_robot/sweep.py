@@ -50,12 +50,13 @@ from bistable_robot.sweep_store import RESULT_COLUMNS, SweepStore, is_failed, po
 _SUMMARY_KEYS = RESULT_COLUMNS[: RESULT_COLUMNS.index("integrator") + 1]
 
 LOW_FREQUENCY_HZ = 0.5
-"""Below this frequency (Hz) a point runs 3 cycles by default, else 4 (the first is dropped by
-simulate): a 0.1 Hz cycle is 10 s simulated, about 4 s of wall time."""
+"""Below this frequency (Hz) a point runs at most 3 cycles by default, else at most 4 (the first
+is dropped by simulate): a 0.1 Hz cycle is 10 s simulated."""
 
 
 def default_cycles(frequency_hz: float) -> int:
-    """Cycles a point runs when ``cycles`` is not given: 3 below :data:`LOW_FREQUENCY_HZ`, else 4."""
+    """The most cycles a point runs when ``cycles`` is not given (``"auto"``, which stops once two
+    successive strides agree): 3 below :data:`LOW_FREQUENCY_HZ`, else 4."""
     return 3 if frequency_hz < LOW_FREQUENCY_HZ else 4
 
 
@@ -114,23 +115,30 @@ def stop_executor(executor: cf.ProcessPoolExecutor) -> None:
 # --- the worker -----------------------------------------------------------------------------
 
 
-def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int, design=None) -> dict:
+def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int | str, design=None) -> dict:
     """Run one grid point and return its row (a dict of
     :data:`~bistable_robot.sweep_store.BASE_COLUMNS`, the parameters and
     :data:`~bistable_robot.sweep_store.RESULT_COLUMNS`). Runs in a worker: imports the simulator
     (and MuJoCo) there.
 
+    ``cycles="auto"`` runs until two successive strides agree, at most :func:`default_cycles`.
+    The law is ``params["callback"]`` where swept, else :func:`~bistable_robot.scenes.study_callback`
+    (the compiled law unless the environment says otherwise; the same numbers either way).
     A :class:`~bistable_robot.errors.SimulationError` becomes the row's ``error`` (one line);
     anything else propagates.
     """
     from bistable_robot import __version__
     from bistable_robot.errors import SimulationError
+    from bistable_robot.scenes import study_callback
     from bistable_robot.simulator import simulate
 
     started = time.perf_counter()
     row = {"scenario": scenario, "frequency_hz": frequency_hz, **params}
+    run = {"callback": study_callback()} | params
+    if cycles == "auto":
+        run["max_cycles"] = default_cycles(frequency_hz)
     try:
-        summary = simulate(scenario, frequency=frequency_hz, cycles=cycles, design=design, **params).summary
+        summary = simulate(scenario, frequency=frequency_hz, cycles=cycles, design=design, **run).summary
     except SimulationError as error:
         row |= {"cycles": cycles, "error": " ".join(str(error).split())}
     else:
@@ -185,8 +193,12 @@ def _grid(scenario, frequencies, params, cycles, design) -> tuple[list[str], lis
         value_lists[name] = [_plain(v) for v in values]
         if not value_lists[name]:
             raise ValueError(f"param {name}={values!r} must be a non-empty list of values")
-    if cycles is not None and (isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2):
-        raise ValueError(f"cycles={cycles!r} must be an integer >= 2 (the first cycle is left out)")
+    if (
+        cycles is not None
+        and cycles != "auto"
+        and (isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2)
+    ):
+        raise ValueError(f"cycles={cycles!r} must be an integer >= 2 or 'auto' (the first cycle is left out)")
     points, seen = [], set()
     for f in frequencies:
         for combo in itertools.product(*(value_lists[n] for n in names)):
@@ -202,7 +214,7 @@ def _grid(scenario, frequencies, params, cycles, design) -> tuple[list[str], lis
                 raise ValueError(
                     f"sweep point frequency={f!r} Hz{', ' + where if where else ''}: {error}"
                 ) from None
-            points.append((float(f), point, cycles if cycles is not None else default_cycles(f)))
+            points.append((float(f), point, "auto" if cycles is None else cycles))
     return names, points
 
 
@@ -259,7 +271,7 @@ def sweep(
     skipped = len(points) - len(todo)
     # Longest first (simulated time cycles / f): the slow low-frequency points do not end up
     # alone on one core at the end.
-    todo.sort(key=lambda p: -p[0][2] / p[0][0])
+    todo.sort(key=lambda p: -(default_cycles(p[0][0]) if p[0][2] == "auto" else p[0][2]) / p[0][0])
     own = executor is None and bool(todo)
     if own:
         executor = default_executor(min(workers or os.cpu_count() or 1, len(todo)))
@@ -342,7 +354,8 @@ def run_sweep(
         executor: Any :class:`concurrent.futures.Executor` (Dask ``client.get_executor()``, loky,
             :class:`SerialExecutor`); it is not shut down. Default :func:`default_executor`.
         workers: Processes of the default executor (default ``os.cpu_count()``).
-        cycles: Cycles per point (>= 2, the first left out); default :func:`default_cycles`.
+        cycles: Cycles per point (>= 2, the first left out), or ``"auto"`` (the default): until two
+            successive strides agree, at most :func:`default_cycles`.
         progress: Show a tqdm progress bar (stderr).
         design: The base :class:`~bistable_robot.design.RobotDesign` of every point (the
             params change it); default the calibrated design. Part of every point's run key.

@@ -116,7 +116,7 @@ def point_key(scenario: str, frequency_hz, params: Mapping) -> tuple:
     return (scenario, _norm(frequency_hz), tuple((name, _norm(params[name])) for name in sorted(params)))
 
 
-def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int, design=None) -> str:
+def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int | str, design=None) -> str:
     """The identity of a point's result: 16 hex digits of the sha256 of a canonical JSON of every
     input that changes it (scenario, frequency in Hz, each parameter value, cycles, the package
     version, the code's digest (:func:`~bistable_robot.provenance.package_digest`) and the base
@@ -130,7 +130,7 @@ def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int, design=No
         "scenario": scenario,
         "frequency_hz": _norm(frequency_hz),
         "params": {name: _norm(value) for name, value in params.items()},
-        "cycles": int(cycles),
+        "cycles": cycles if cycles == "auto" else int(cycles),
         "version": __version__,
         "code_sha256": package_digest(),
         "design_sha256": (calibrated_design() if design is None else design).digest,

@@ -62,12 +62,16 @@ section, with a margin of about 40 %."""
 PAYLOAD_FREQUENCY_HZ = 0.5
 
 
-def _crawl(scenario: str, frequency: float, cycles: int | None = None, design=None) -> dict:
+def _crawl(
+    scenario: str, frequency: float, cycles: int | None = None, design=None, settings: dict | None = None
+) -> dict:
     from bistable_robot.errors import SimulationError
+    from bistable_robot.scenes import study_callback
     from bistable_robot.simulator import simulate
 
     cycles = cycles or crawl_cycles(frequency)
-    summary = simulate(scenario, frequency=frequency, cycles=cycles, design=design).summary
+    overrides = {"callback": study_callback()} | (settings or {})
+    summary = simulate(scenario, frequency=frequency, cycles=cycles, design=design, **overrides).summary
     if summary["fell"]:  # no speed to compare: the table must not go on without it
         raise SimulationError(
             f"{scenario} at {frequency:g} Hz: {summary['fell_reason']} at t={summary['fell_at_s']:.6g} s"
@@ -89,11 +93,13 @@ def _pad_capacity(surface: str, design=None) -> float:
     return float(pad.tangential_capacity(PAD_VOLTAGE_V, surface, design.pads, weight))
 
 
-def run_specs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
+def run_specs(design=None, settings: dict | None = None) -> dict[tuple, tuple[Callable, tuple, dict]]:
     """Every independent run for ``design`` (default the calibrated one): key -> (function,
-    arguments, keyword arguments)."""
+    arguments, keyword arguments). ``settings``: numerical settings of the crawls
+    (:class:`~bistable_robot.scenes.SimSettings` fields, e.g. ``coarse_timestep``)."""
     runs: dict[tuple, tuple[Callable, tuple, dict]] = {}
     kw = {"design": design}
+    crawl_kw = kw | {"settings": dict(settings)} if settings else kw
     for (name, bias), volts in itertools.product(DEAS.items(), STEP_VOLTAGES_V):
         runs["stroke", name, volts] = (benches.free_stroke, (bias, volts), kw)
     for (name, bias), u in itertools.product(DEAS.items(), HELD_DISPLACEMENTS_M):
@@ -103,16 +109,16 @@ def run_specs(design=None) -> dict[tuple, tuple[Callable, tuple, dict]]:
     for scenario, f in itertools.product(
         ("horizontal-paper", "horizontal-acrylic", "vertical-acrylic"), CRAWL_FREQUENCIES_HZ
     ):
-        runs["crawl", scenario, f] = (_crawl, (scenario, f), kw)
+        runs["crawl", scenario, f] = (_crawl, (scenario, f), crawl_kw)
     runs["crawl", "gap-acrylic", GAP_FREQUENCY_HZ] = (
         _crawl,
         ("gap-acrylic", GAP_FREQUENCY_HZ, GAP_CYCLES),
-        kw,
+        crawl_kw,
     )
     runs["crawl", "vertical-acrylic-payload", PAYLOAD_FREQUENCY_HZ] = (
         _crawl,
         ("vertical-acrylic-payload", PAYLOAD_FREQUENCY_HZ),
-        kw,
+        crawl_kw,
     )
     for name in ("h4", "h4.5"):
         runs["drag", name] = (_drag, (DEAS[name],), kw)
@@ -368,11 +374,13 @@ def check_ids(ids: Iterable[str] | None) -> list[str]:
     return wanted
 
 
-def run_all(keys: Iterable[tuple], executor: Executor | None = None, progress=None, design=None) -> dict:
+def run_all(
+    keys: Iterable[tuple], executor: Executor | None = None, progress=None, design=None, settings=None
+) -> dict:
     """Results of the runs ``keys`` (see :data:`RUNS`) of ``design`` (default the calibrated
-    one), in parallel on ``executor`` (default: one process per core). ``progress(done, total)``
-    is called as runs finish."""
-    runs = RUNS if design is None else run_specs(design)
+    one) under the crawls' ``settings`` (:func:`run_specs`), in parallel on ``executor``
+    (default: one process per core). ``progress(done, total)`` is called as runs finish."""
+    runs = RUNS if design is None and not settings else run_specs(design, settings)
     keys = list(dict.fromkeys(keys))
     owned = executor is None
     if owned:
@@ -396,18 +404,20 @@ def validate(
     progress=None,
     results=None,
     design=None,
+    settings: dict | None = None,
 ) -> list[dict]:
     """The table: one dict per row with ``id``, ``quantity``, ``unit``, ``paper``, ``sim``,
     ``kind``, ``rel_error`` (None for trends), ``passed`` and, for numeric rows, ``tolerance``.
 
     ``results``: the outcome of :func:`run_all` if already computed (then nothing is run).
     ``design``: the robot (default the calibrated design); a row's ``kind`` still says what the
-    package's calibration fitted, whatever design is run."""
+    package's calibration fitted, whatever design is run. ``settings``: the crawls' numerical
+    settings (:func:`run_specs`)."""
     wanted = check_ids(ids)
     rows = [row for row in ROWS if row.id in wanted]
     if results is None:
         needs = itertools.chain.from_iterable(row.needs() for row in rows)
-        results = run_all(needs, executor, progress, design=design)
+        results = run_all(needs, executor, progress, design=design, settings=settings)
     table = []
     for row in rows:
         value = row.read(results)

@@ -87,8 +87,9 @@ def view_gait(
                     start += target - data.time - MAX_LAG_S
                     target = data.time + MAX_LAG_S
                 with handle.lock():  # the viewer reads the data between syncs
-                    while fell is None and data.time + 0.5 * dt < target:
-                        sim.step(gait(data.time, sim))
+                    until = round(target / dt)  # in fine steps (Simulator.tick)
+                    while fell is None and sim.tick < until:
+                        sim.advance(gait, until)
                         fell = sim.off_substrate()
                     sim.check_warnings()
                 handle.sync()

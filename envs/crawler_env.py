@@ -143,6 +143,9 @@ class CrawlerEnv(MujocoEnv):
         settings: The numerical settings (:class:`~bistable_robot.scenes.SimSettings`).
         control_period_s: Time per env step (s); a whole number of physics timesteps
             (``frame_skip``). ``metadata["render_fps"]`` is ``round(1 / control_period_s)``.
+            Within it the simulator steps fine for ``settings.fine_window_s`` after an action
+            that changed a voltage and coarse otherwise (``coarse_timestep``, a setting like
+            the others: ``gym.make(..., coarse_timestep=0)`` steps fine throughout).
         max_episode_seconds: Episode length (s) before truncation; None for no internal limit.
         energy_cost_weight: Weight of the voltage cost (mm per unit squared action per s).
         phase_frequency_hz: ``f_ref`` of the phase clock in the observation (Hz).
@@ -352,10 +355,14 @@ class CrawlerEnv(MujocoEnv):
         x_before = self.sim.frame_x_m
         error, off = None, None
         try:
-            # One mj_step call for the whole control period (ctrl is held); Simulator.step
-            # turns a reset by MuJoCo itself, a non-finite state or a failing actuator law
-            # into SimulationError. MuJoCo only counts other warnings: check them too.
-            self.sim.step(voltages, self.frame_skip)
+            # The control period with ctrl held, in as few mj_step calls as the steps allow: the
+            # fine step for the window after an action that changed a voltage, else the coarse
+            # one (Simulator.advance). Simulator.step turns a reset by MuJoCo itself, a
+            # non-finite state or a failing actuator law into SimulationError. MuJoCo only
+            # counts other warnings: check them too.
+            until = self.sim.tick + self.frame_skip
+            while self.sim.tick < until:
+                self.sim.advance(voltages, until)
             self.sim.check_warnings()
             obs = self._get_obs()
             if not np.all(np.isfinite(obs)) or not np.all(np.isfinite(self.data.act)):

@@ -17,7 +17,8 @@ displacement error over the 0.5 s, relative to the stroke). A setting is *conver
 validation table when its error is under :data:`CONVERGED` (2 %).
 Cost = wall seconds per simulated second (summed over the outputs, each run in one
 process). The reference runs the crawls at 12.5 us and the step at 3.1 us; its own error is
-estimated by halving both steps, and quoted.
+estimated by halving both steps, and quoted. Every run uses the compiled law (bit-identical to
+the Python callback), so the costs compare settings.
 
 A setting fails when a run raises :class:`~bistable_robot.errors.SimulationError`
 (divergence, NaN, MuJoCo warning, the shuttle leaving its lookup), when a robot left without
@@ -48,7 +49,7 @@ from bistable_robot import benches
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
-from bistable_robot.scenes import SETTING_NAMES
+from bistable_robot.scenes import CALLBACK_ENV, SETTING_NAMES
 
 REFERENCE = {"timestep": 1.25e-5, "step_timestep": 3.125e-6}
 HALF_STEP_CHECK = {"timestep": 6.25e-6, "step_timestep": 1.5625e-6}
@@ -92,6 +93,18 @@ def settings_grid() -> list[dict]:
         grid.append({"study": "lookup", "lookup_points": points, "lookup_interpolation": "linear"})
     for dt in (2.5e-4, 5e-4, 1e-3):
         grid.append({"study": "fidelity", "fidelity": "axis", "timestep": dt})
+    # The fine step (0.1 ms) after each change of a commanded voltage, the coarse one between
+    # (the crawl scenes' default: 0.5 ms after a 0.35 s window); a setting without a timestep
+    # takes the scene's as its fine step. The benches step fine throughout.
+    for coarse, window in (
+        (5e-4, 0.25),
+        (5e-4, 0.3),
+        (5e-4, 0.35),
+        (5e-4, 0.5),
+        (2.5e-4, 0.35),
+        (1e-3, 0.35),
+    ):
+        grid.append({"study": "adaptive step", "coarse_timestep": coarse, "fine_window_s": window})
     return grid
 
 
@@ -187,6 +200,9 @@ def main() -> None:
     parser.add_argument("--output-dir", type=Path, default=Path("docs"))
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     args = parser.parse_args()
+    # Every run on the compiled law (the Python callback's numbers bit for bit), here and in
+    # the workers, which inherit the environment: the costs compare the settings, not the law.
+    os.environ.setdefault(CALLBACK_ENV, "compiled")
     figures = args.output_dir / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     grid = settings_grid()

@@ -248,7 +248,9 @@ CANNED = [
 @pytest.fixture
 def canned_validate(monkeypatch):
     """validate() returns :data:`CANNED` at once: these tests are of the CLI's plumbing, not physics."""
-    monkeypatch.setattr(validation, "validate", lambda ids, executor=None, progress=None, design=None: CANNED)
+    monkeypatch.setattr(
+        validation, "validate", lambda ids, executor=None, progress=None, design=None, settings=None: CANNED
+    )
 
 
 def test_validate_with_failing_rows_exits_3_after_writing_the_json(tmp_path, capsys, canned_validate):

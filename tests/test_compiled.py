@@ -49,6 +49,9 @@ SERIES = (
 
 CASES = [
     ("horizontal-paper", 2.0, {}),
+    # The coarse step between the edges (a window shorter than the 0.25 s half cycle): the
+    # law reads the step from the model at each step on both paths.
+    ("horizontal-paper", 2.0, {"fine_window_s": 0.1}),
     ("vertical-acrylic-payload", 2.0, {"branch_count": 1, "reverse": True}),
     (
         "horizontal-acrylic",
@@ -67,6 +70,7 @@ def test_gait_runs_are_bit_identical(scenario, frequency, overrides):
     for name in SERIES:
         np.testing.assert_array_equal(getattr(fast, name), getattr(python, name), err_msg=name)
     assert fast.summary.pop("overrides") == {**python.summary.pop("overrides"), "callback": "compiled"}
+    assert (fast.summary.pop("callback"), python.summary.pop("callback")) == ("compiled", "python")
     assert fast.summary == python.summary
     assert np.ptp(python.shuttle_u_m) > 1e-3  # the shuttle snapped: not a run at rest
 
@@ -231,6 +235,7 @@ def test_cli_callback_compiled_prints_the_same_summary(capsys):
         outputs.append(json.loads(capsys.readouterr().out))
     python, fast = outputs
     assert fast.pop("overrides") == {"callback": "compiled"} and python.pop("overrides") == {}
+    assert (fast.pop("callback"), python.pop("callback")) == ("compiled", "python")
     assert fast == python
 
 

@@ -6,9 +6,11 @@ import pytest
 
 from bistable_robot.report import (
     PAPER,
+    SENSITIVITIES,
     bidea_prediction,
     bidea_predictions,
     bidea_predictions_markdown,
+    fig6c_readings,
     force_laws_report,
 )
 
@@ -29,7 +31,12 @@ def test_force_laws_report_writes_the_numbers_it_plots(tmp_path):
 
 
 def test_bidea_predictions_table_matches_the_fits_and_the_single_point_numbers():
-    record = bidea_predictions()
+    """On a reduced record: the membrane-on-links sensitivity (minutes: the loaded links' table
+    of a refitted design; tests/test_loaded_link.py tests that law) is the docs script's."""
+    cheap = {k: v for k, v in SENSITIVITIES.items() if not v.get("membrane_on_links")}
+    record = bidea_predictions(sensitivities=cheap)
+    assert set(record["sensitivity"]) == {f"{name} h{h}" for name in cheap for h in ("4", "4.5")}
+    assert set(record["fig6c_readings"]) == set(fig6c_readings())
     table = {row["id"]: row for row in record["table"]}
     assert set(table) == set(PAPER)
     for key, row in table.items():

@@ -16,21 +16,29 @@ from bistable_robot.gait import Gait
 from bistable_robot.simulator import Simulator
 
 LONG_RUN_STEPS = 10_000
+SHORT_RUN_STEPS = 2_000
+"""The full-length run on the first scene; the others, whose episodes end sooner (a climber
+without adhesion leaves its wall in 45 ms), a fifth of it."""
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env_id", list(ENV_IDS.values()))
-def test_env_under_random_actions_stays_finite_or_terminates_properly(env_id):
-    """10^4 env steps (100 s of robot time) of uniform random voltages. Every observation is
+@pytest.mark.parametrize(
+    ("env_id", "steps"),
+    [(env_id, LONG_RUN_STEPS if k == 0 else SHORT_RUN_STEPS) for k, env_id in enumerate(ENV_IDS.values())],
+)
+def test_env_under_random_actions_stays_finite_or_terminates_properly(env_id, steps):
+    """10^4 env steps (100 s of robot time; 2 x 10^3 on the other scenes) of uniform random
+    voltages, on the compiled law (bit-identical to the Python callback:
+    tests/test_compiled.py). Every observation is
     finite and inside the observation space (the shuttle once passed its soft stop by 1 mm,
     outside a space that claimed the stops as bounds); every episode ends by leaving the
     substrate, by the time limit, or by a divergence that is reported in info (MuJoCo
     warnings included), never by an exception."""
     rng = np.random.default_rng(7)
-    with gym.make(env_id) as env:
+    with gym.make(env_id, callback="compiled") as env:
         obs, _ = env.reset(seed=7)
         endings = {"off_substrate": 0, "diverged": 0, "truncated": 0}
-        for _ in range(LONG_RUN_STEPS):
+        for _ in range(steps):
             obs, reward, terminated, truncated, info = env.step(rng.uniform(0.0, 1.0, 4).astype(np.float32))
             assert np.all(np.isfinite(obs)) and np.isfinite(reward)
             assert obs in env.observation_space, obs
