@@ -26,7 +26,8 @@ any voltage keeps moving (energy with no input: shuttle speed above 1 mm/s after
 rest), or when a stride is physically impossible (more than 10 % beyond the shuttle's own
 stroke).
 
-Writes, as each setting finishes, ``accuracy_study.csv`` in ``<output-dir>/figures/``; at the
+Writes, as each setting finishes, ``accuracy_study.csv`` in ``<output-dir>/figures/`` (a rerun
+keeps the rows there that the same code made and runs the rest); at the
 end ``accuracy_study.png`` (error against cost, Pareto front marked) and the tables in
 ``<output-dir>/accuracy.md`` between its markers. About 5-6 minutes on 2 cores.
 """
@@ -49,6 +50,7 @@ from bistable_robot import benches
 from bistable_robot.atomic import atomic_write, write_between_markers
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
+from bistable_robot.provenance import package_digest
 from bistable_robot.scenes import CALLBACK_ENV, SETTING_NAMES
 
 REFERENCE = {"timestep": 1.25e-5, "step_timestep": 3.125e-6}
@@ -101,7 +103,7 @@ def settings_grid() -> list[dict]:
         (5e-4, 0.3),
         (5e-4, 0.35),
         (5e-4, 0.5),
-        (2.5e-4, 0.35),
+        (2e-4, 0.35),
         (1e-3, 0.35),
     ):
         grid.append({"study": "adaptive step", "coarse_timestep": coarse, "fine_window_s": window})
@@ -147,7 +149,10 @@ def evaluate(setting: dict) -> dict:
                     f"{summary['shuttle_stroke_mm']:.3f} mm shuttle stroke ({name})"
                 )
         start = time.perf_counter()
-        bench_settings = {k: v for k, v in overrides.items() if k != "fidelity"}
+        # The benches step fine throughout: no fidelity, no coarse step.
+        bench_settings = {
+            k: v for k, v in overrides.items() if k not in ("fidelity", "coarse_timestep", "fine_window_s")
+        }
         if "step_timestep" in setting:
             bench_settings["timestep"] = setting["step_timestep"]
         t, u = benches.step_response(4e-3, seconds=STEP_SECONDS, **bench_settings)
@@ -195,6 +200,32 @@ def _label(row: dict) -> str:
     return ", ".join(f"{k}={row[k]:g}" if isinstance(row[k], float) else f"{k}={row[k]}" for k in keys)
 
 
+def _key(setting: dict) -> tuple:
+    """A setting's identity, as its CSV row spells it."""
+    return tuple(str(setting.get(k, "")) for k in ("study", *SETTING_KEYS))
+
+
+def _finished(path: Path, grid: list[dict], digest: str) -> dict[tuple, dict]:
+    """The rows of an earlier run of this study kept in ``path`` that this code made, by setting
+    (a rerun goes on where a killed one stopped)."""
+    if not path.exists():
+        return {}
+    settings = {_key(s): s for s in grid}
+    kept = {}
+    with path.open(newline="") as f:
+        for line in csv.DictReader(f):
+            key = _key(line)
+            if line.get("code_sha256") != digest or key not in settings:
+                continue
+            numbers = (*CRAWLS, *(f"{n}_stroke_mm" for n in CRAWLS), "wall_per_sim_s")
+            row = dict(settings[key]) | {k: float(line[k]) for k in numbers if line.get(k)}
+            kept[key] = (
+                row | {k: line[k] for k in ("failure", "step") if line.get(k)} | {"failure": line["failure"]}
+            )
+            kept[key]["code_sha256"] = digest
+    return kept
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output-dir", type=Path, default=Path("docs"))
@@ -216,14 +247,18 @@ def main() -> None:
         "failure",
         "step",
     ]
-    with (
-        (figures / "accuracy_study.csv").open("w", newline="") as f,
-        ProcessPoolExecutor(args.workers) as pool,
-    ):
+    columns.append("code_sha256")
+    path = figures / "accuracy_study.csv"
+    digest = package_digest()
+    kept = _finished(path, grid, digest)
+    rows = list(kept.values())
+    with path.open("w", newline="") as f, ProcessPoolExecutor(args.workers) as pool:
         writer = csv.DictWriter(f, fieldnames=columns)
         writer.writeheader()
-        for future in as_completed([pool.submit(evaluate, s) for s in grid]):
-            row = future.result()
+        writer.writerows({k: v for k, v in r.items() if k in columns} for r in rows)
+        todo = [s for s in grid if _key(s) not in kept]
+        for future in as_completed([pool.submit(evaluate, s) for s in todo]):
+            row = future.result() | {"code_sha256": digest}
             rows.append(row)
             writer.writerow(row)
             f.flush()

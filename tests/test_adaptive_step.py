@@ -140,3 +140,23 @@ def test_auto_cycles_at_their_maximum_say_the_strides_did_not_converge():
 def test_bad_cycles_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         simulate("horizontal-paper", frequency=1.0, **kwargs)
+
+
+def test_the_env_steps_fine_after_an_action_that_changes_a_voltage_and_coarse_after_the_window():
+    import gymnasium as gym
+
+    import bistable_robot  # noqa: F401  (registers the ids)
+
+    with gym.make("BistableRobot/HorizontalPaper-v0", callback="compiled") as env:
+        sim = env.unwrapped.sim
+        env.reset(seed=0)
+        push, pull = [0.0, 1.0, 1.0, 0.0], [1.0, 0.0, 0.0, 1.0]
+        costs = []
+        for action in [push] * 40 + [pull] * 40:  # 10 ms periods: 0.4 s of each
+            before = sim.physics_steps
+            env.step(action)
+            costs.append(sim.physics_steps - before)
+        assert env.unwrapped.dt == pytest.approx(0.01)  # the fine step is the model's again
+    # 100 fine steps a period within 0.35 s of each change, 20 coarse ones after it.
+    assert costs[:35] == [100] * 35 and costs[35:40] == [20] * 5
+    assert costs[40:75] == [100] * 35 and costs[75:] == [20] * 5

@@ -22,8 +22,14 @@ HEADER_TEXT = f"{HEADER} (and, for crawl_speed rows, frequency_hz,speed_m_s)"
 
 @pytest.mark.slow  # the crawl-speed fit runs about a dozen crawls
 def test_paper_table_reproduces_the_stored_calibration():
+    """Also the guard of the stored file against code changes that would move the fit (rerun
+    scripts/calibrate.py): the one fit of the paper's table in the suite."""
     design, report = calibrate(RobotDesign(), PAPER_BENCH)
-    stored = calibration.load()["fitted"]
+    record = calibration.load()
+    fresh = calibration.paper_record(design, report)
+    assert fresh["data"] == record["data"] and fresh["assumptions"] == record["assumptions"]
+    assert fresh["fitted"].keys() == record["fitted"].keys()
+    stored = record["fitted"]
     for key, path in calibration.FITTED_FIELDS.items():
         assert design.get(path) == pytest.approx(stored[key], rel=1e-9), path
     assert [f.path for f in report.fitted] == list(calibration.FITTED_FIELDS.values())
@@ -222,7 +228,11 @@ def test_a_crawl_speed_row_recovers_the_release_time_that_made_it():
     from bistable_robot.simulator import simulate
 
     truth = calibrated_design().replace({"pads.release_time_s": 0.15})
-    speed = simulate("horizontal-paper", frequency=1.0, cycles=4, design=truth).summary["speed_mm_s"] * 1e-3
+    # Crawled as the fit crawls (calibration._crawl_speed: the fine step throughout).
+    run = simulate(
+        "horizontal-paper", frequency=1.0, cycles=4, design=truth, coarse_timestep=0, callback="compiled"
+    )
+    speed = run.summary["speed_mm_s"] * 1e-3
     base = truth.replace({"pads.release_time_s": 0.3})
     row = BenchRow("crawl_speed", frequency_hz=1.0, speed_m_s=speed, substrate="paper")
     fitted, report = calibrate(base, [row])

@@ -5,7 +5,7 @@ import math
 import pytest
 from scipy.constants import epsilon_0
 
-from bistable_robot import bench, calibration, pad
+from bistable_robot import calibration, pad
 from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.elastomer import Elastomer
 
@@ -54,10 +54,5 @@ def test_calibrated_parameters_are_physical(record):
     assert math.isfinite(fitted["shear_modulus_a_pa"]) and 5e3 < fitted["shear_modulus_a_pa"] < 100e3
 
 
-@pytest.mark.slow
-def test_stored_calibration_is_what_the_code_fits_now(record):
-    """Guards the stored file against code changes that would move the fit (rerun the script)."""
-    fresh = calibration.paper_record(*calibration.calibrate(RobotDesign(), bench.PAPER_BENCH))
-    for key, value in record["fitted"].items():
-        assert fresh["fitted"][key] == pytest.approx(value, rel=1e-6), key
-    assert fresh["data"] == record["data"] and fresh["assumptions"] == record["assumptions"]
+# That the stored file is what the code fits now is tested with the fit of the paper's table,
+# tests/test_calibrate_bench.py (one fit of it in the suite: about a dozen crawls).
