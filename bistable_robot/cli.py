@@ -11,6 +11,7 @@ equilibrium or a diverging simulation prints one line and exits 3, as do ``sweep
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -257,7 +258,7 @@ CALLBACK_HELP = (
 
 
 def _add_callback_for_workers(parser: argparse.ArgumentParser) -> None:
-    """``--callback`` for commands whose runs happen in worker processes (:func:`_callback_to_workers`)."""
+    """``--callback`` for commands whose runs happen in worker processes (:func:`_callback_for_workers`)."""
     parser.add_argument(
         "--callback",
         choices=("python", "compiled"),
@@ -268,14 +269,24 @@ def _add_callback_for_workers(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _callback_to_workers(args) -> None:
-    """The callback of this process and the workers it starts (``BISTABLE_ROBOT_CALLBACK``,
-    :data:`bistable_robot.scenes.CALLBACK_ENV`): ``--callback``, else the environment's, else the
-    compiled law (:func:`bistable_robot.scenes.study_callback`). The numbers are the same
-    either way, so the rows' keys need not change."""
+@contextlib.contextmanager
+def _callback_for_workers(args):
+    """While a study command runs, the callback of this process and the workers it starts
+    (``BISTABLE_ROBOT_CALLBACK``, :data:`bistable_robot.scenes.CALLBACK_ENV`): ``--callback``,
+    else the environment's, else the compiled law (:func:`bistable_robot.scenes.study_callback`).
+    The numbers are the same either way, so the rows' keys need not change. The environment is
+    as it was afterwards (``main`` may be called in a process that goes on)."""
     from bistable_robot.scenes import CALLBACK_ENV, study_callback
 
+    before = os.environ.get(CALLBACK_ENV)
     os.environ[CALLBACK_ENV] = study_callback(getattr(args, "callback", None))
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(CALLBACK_ENV, None)
+        else:
+            os.environ[CALLBACK_ENV] = before
 
 
 def _run_overrides(args) -> dict:
@@ -384,9 +395,13 @@ def _cmd_view(args) -> int:
 
 
 def _cmd_validate(args) -> int:
+    with _callback_for_workers(args):
+        return _validate(args)
+
+
+def _validate(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
-    _callback_to_workers(args)
     from tqdm import tqdm
 
     from bistable_robot import validation
@@ -673,10 +688,14 @@ def _describe(row: dict, names: list[str]) -> str:
 
 
 def _cmd_sweep(args) -> int:
+    with _callback_for_workers(args):
+        return _sweep(args)
+
+
+def _sweep(args) -> int:
     from bistable_robot.atomic import check_writable
     from bistable_robot.sweep import sweep
 
-    _callback_to_workers(args)
     check_writable(args.output, "-o")
     params: dict[str, list] = {}
     for key, values in args.param:

@@ -964,9 +964,10 @@ def simulate(
         largest drop below the highest point reached), ``cycles`` (run), ``strides_mm`` (every
         cycle's advance, the first included), ``strides_converged`` (with ``cycles="auto"``,
         else None), ``timestep`` (the fine step, s), ``coarse_timestep`` (s, 0 when every step
-        was fine), ``physics_steps`` (fine and coarse), ``fine_window_s``, ``integrator``, ``callback`` (the law that stepped it),
-        ``overrides`` (as given), ``design_changes`` (``{path: value}`` where the design run
-        differs from the calibrated one) and ``design_sha256`` (its digest).
+        was fine), ``physics_steps`` (fine and coarse), ``fine_window_s``, ``integrator``,
+        ``callback`` (the law that stepped it), ``overrides`` (as given), ``design_changes``
+        (``{path: value}`` where the design run differs from the calibrated one) and
+        ``design_sha256`` (its digest).
 
         ``fell`` (always present): the robot left its substrate, by the one test of
         :meth:`Simulator.off_substrate`, which runs after every sample (``sample_every_s``) and

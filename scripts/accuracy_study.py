@@ -281,6 +281,7 @@ def main() -> None:
         ("contact", "s"),
         ("lookup", "^"),
         ("fidelity", "D"),
+        ("adaptive step", "P"),
         ("half-step check", "*"),
     ):
         pts = [r for r in ok if r["study"] == study]

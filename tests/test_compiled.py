@@ -262,8 +262,9 @@ def test_the_environment_names_the_default_callback(monkeypatch):
 
 
 def test_sweep_callback_reaches_its_workers(tmp_path, monkeypatch):
-    """``sweep --callback compiled`` sets the default for the worker processes it starts; the
-    rows are the Python callback's, the same keys included (so a sweep resumes across both)."""
+    """``sweep --callback compiled`` sets the default for the worker processes it starts, while
+    it runs; the rows are the Python callback's, the same keys included (so a sweep resumes
+    across both)."""
     from bistable_robot.scenes import CALLBACK_ENV
 
     monkeypatch.setenv(CALLBACK_ENV, "python")  # restored (unset) after the test
@@ -275,5 +276,33 @@ def test_sweep_callback_reaches_its_workers(tmp_path, monkeypatch):
         with out.open() as f:
             (row,) = list(csv.DictReader(f))
         rows.append({k: v for k, v in row.items() if k != "wall_s"})
-    assert os.environ[CALLBACK_ENV] == "compiled"
+    assert os.environ[CALLBACK_ENV] == "python"  # as it was before the commands
     assert rows[1] == rows[0] and float(rows[0]["speed_mm_s"]) > 1.0
+
+
+@pytest.mark.parametrize(
+    ("environment", "flag", "seen"),
+    [(None, [], "compiled"), ("python", [], "python"), ("python", ["--callback", "compiled"], "compiled")],
+)
+def test_study_commands_default_to_the_compiled_law_while_they_run(
+    monkeypatch, tmp_path, environment, flag, seen
+):
+    """sweep and validate: --callback, else the environment's, else compiled, set for the
+    workers while the command runs and the environment left as it was."""
+    from bistable_robot import sweep as sweep_module
+    from bistable_robot.scenes import CALLBACK_ENV
+
+    if environment is None:
+        monkeypatch.delenv(CALLBACK_ENV, raising=False)
+    else:
+        monkeypatch.setenv(CALLBACK_ENV, environment)
+    during = []
+
+    def fake_sweep(*args, **kwargs):
+        during.append(os.environ.get(CALLBACK_ENV))
+        raise KeyboardInterrupt  # stops the command here: nothing runs
+
+    monkeypatch.setattr(sweep_module, "sweep", fake_sweep)
+    argv = ["sweep", "--scenario", "horizontal-paper", "--frequencies", "1", "-o", str(tmp_path / "s.csv")]
+    assert cli.main([*argv, *flag]) == 130
+    assert during == [seen] and os.environ.get(CALLBACK_ENV) == environment
