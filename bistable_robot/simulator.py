@@ -732,8 +732,10 @@ class Simulator:
             in_window = ratio > 1 and not coarse and tick < self._window_end
             reach = min(left, self._window_end - tick) if in_window else left
             n = max(1, min(reach, longest) // span)
-            if n * span > 1 and command(self._clock_after(n, span), self) != voltages:
-                n, coarse, span = 1, False, 1  # an edge inside: up to it one fine step at a time
+            if n * span > longest or (n * span > 1 and command(self._clock_after(n, span), self) != voltages):
+                # An edge inside (or a coarse step longer than the gait's shorter phase): up to it
+                # one fine step at a time.
+                n, coarse, span = 1, False, 1
         else:
             n = 1
         self.step(voltages, n, coarse=coarse)
