@@ -241,8 +241,9 @@ def _add_step_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-STEP_KEYS = ("coarse_timestep", "fine_window_s")
-"""The settings of :func:`_add_step_arguments`, as overrides."""
+STEP_FLAGS = {"coarse_timestep": "--coarse-timestep", "fine_window_s": "--fine-window"}
+"""The settings of :func:`_add_step_arguments`, as overrides, and their flags."""
+STEP_KEYS = tuple(STEP_FLAGS)
 
 
 def _step_overrides(args) -> dict:
@@ -413,6 +414,12 @@ def _validate(args) -> int:
         check_writable(args.json, "--json")
     if args.cross_validate and args.intervals:
         raise ValueError("--cross-validate and --intervals are two runs; give one at a time")
+    if (args.cross_validate or args.intervals) and _step_overrides(args):
+        given = ", ".join(STEP_FLAGS[k] for k in _step_overrides(args))
+        raise ValueError(
+            f"{given} set the table's crawls; --cross-validate and --intervals run their cases at the "
+            "default steps (their stored cases are keyed by the code, not by settings)"
+        )
     if args.cross_validate:
         return _cross_validate(args, ids)
     if args.intervals:

@@ -24,11 +24,13 @@ its text; the other points of its Fig. 11 are read as a trend.
 
 import argparse
 import json
+import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import bistable_robot
 from bistable_robot.atomic import atomic_write
+from bistable_robot.scenes import CALLBACK_ENV
 from bistable_robot.simulator import SCENARIOS, simulate
 
 PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}
@@ -81,7 +83,8 @@ def _markdown(rows: list[dict]) -> str:
         f"# Crawl report (bistable_robot {bistable_robot.__version__})",
         "",
         "Made by `scripts/crawl_report.py`; every number is in `crawl_report.jsonl`. Default scene "
-        "settings (0.1 ms, implicitfast, elliptic cone, noslip 3). Speed and stride over whole cycles, "
+        "settings (0.1 ms for 0.35 s after each change of a commanded voltage, 0.5 ms between; "
+        "implicitfast, elliptic cone, noslip 3; the compiled law). Speed and stride over whole cycles, "
         "the first left out; stroke = mean peak-to-peak shuttle travel relative to the frame.",
         "",
         "## Every scenario at 1 Hz",
@@ -134,6 +137,8 @@ def main() -> None:
     parser.add_argument("--output-dir", type=Path, default=Path("docs"))
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
+    # The compiled law (the Python callback's numbers bit for bit), here and in the workers.
+    os.environ.setdefault(CALLBACK_ENV, "compiled")
     args.output_dir.mkdir(parents=True, exist_ok=True)
     jsonl = args.output_dir / "crawl_report.jsonl"
     rows = []

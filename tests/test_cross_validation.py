@@ -102,6 +102,13 @@ def test_the_table_has_every_numeric_id_and_the_summary_counts_them():
     assert cross_validation.error_summary(table)["folds"] == len(FOLD_IDS)
 
 
+@pytest.mark.parametrize("run", ["--cross-validate", "--intervals=2"])
+def test_the_step_flags_are_refused_where_they_cannot_act(capsys, run):
+    assert main(["validate", run, "--coarse-timestep", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: --coarse-timestep set the table's crawls") and "\n" not in err
+
+
 def test_cross_validate_rejects_a_trend_id_in_one_line(capsys):
     assert main(["validate", "--cross-validate", "--ids", "trend_speed_peak_1hz"]) == 2
     err = capsys.readouterr().err.strip()
