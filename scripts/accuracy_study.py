@@ -29,7 +29,7 @@ stroke).
 Writes, as each setting finishes, ``accuracy_study.csv`` in ``<output-dir>/figures/`` (a rerun
 keeps the rows there that the same code made and runs the rest); at the
 end ``accuracy_study.png`` (error against cost, Pareto front marked) and the tables in
-``<output-dir>/accuracy.md`` between its markers. About 5-6 minutes on 2 cores.
+``<output-dir>/accuracy.md`` between its markers. About 4 minutes on 2 cores.
 """
 
 import argparse
