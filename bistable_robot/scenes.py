@@ -263,13 +263,12 @@ class StepPlan:
     """The steps of a run: the fine step, the coarse step as a whole number of fine steps, and
     how many fine steps after a change of a commanded voltage stay fine."""
 
-    window_s: float
-    """The fine window (s) after a change of a commanded voltage (0 when every step is fine)."""
-
     fine_s: float
     """The fine step (s): the scene's timestep, or ``settings.timestep``."""
     coarse_ratio: int
     """The coarse step in fine steps; 1: every step fine."""
+    window_s: float
+    """The fine window (s) after a change of a commanded voltage (0 when every step is fine)."""
     window_steps: int
     """Fine steps kept after a change of a commanded voltage (``fine_window_s``, rounded up)."""
 
@@ -304,7 +303,7 @@ def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> Step
     if ratio == 1:
         window = 0.0
     return StepPlan(
-        window_s=window, fine_s=fine, coarse_ratio=ratio, window_steps=math.ceil(window / fine - 1e-9)
+        fine_s=fine, coarse_ratio=ratio, window_s=window, window_steps=math.ceil(window / fine - 1e-9)
     )
 
 

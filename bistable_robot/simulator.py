@@ -28,11 +28,13 @@ gait run gives MuJoCo the steps between samples in one call (:func:`simulate`).
 
 The callback reads and writes only the ``MjData`` it is given: a step is a function of
 ``(model, data)`` alone, so ``mujoco.rollout`` on several threads, a second ``MjData`` or a
-restored state step exactly as the simulator does, and the model is never written after
-construction. The whole robot state (joints, membrane, pad charge) lives in MjData: reset,
-saved and restored with it. The shuttle joint coordinate ``q`` is the actuator coordinate ``u``
-of :mod:`bistable_robot.dea` (0 at the bonded position, positive the way Sector II pushes,
-which is the robot's +x, its crawl direction).
+restored state step exactly as the simulator does. After construction the one write to the
+model is its timestep, by :meth:`Simulator.step` between steps: set to the coarse step for a
+coarse call and back to the fine one after it (the laws read the step from the model at every
+step), so the model outside a step is the one built. The whole robot state (joints, membrane,
+pad charge) lives in MjData: reset, saved and restored with it. The shuttle joint coordinate
+``q`` is the actuator coordinate ``u`` of :mod:`bistable_robot.dea` (0 at the bonded position,
+positive the way Sector II pushes, which is the robot's +x, its crawl direction).
 
 A run raises :class:`~bistable_robot.errors.SimulationError` instead of returning numbers
 when the state stops being finite, the shuttle leaves the links' lookup range or MuJoCo

@@ -136,9 +136,10 @@ def default_design_band(scenario: str, rows: list[dict], source=None) -> dict[fl
     if (record["code_sha256"], record["design_sha256"]) != current or scenario not in record["bands"]:
         return {}
     for r in rows:
-        if not r.get("cycles") or r.get("run_key") != run_key(
-            scenario, r["frequency_hz"], {}, int(r["cycles"])
-        ):
+        # A row's key holds the cycles asked for: a count, or "auto" (its column then says how
+        # many ran).
+        asked = ["auto", *([int(r["cycles"])] if str(r.get("cycles") or "").isdigit() else [])]
+        if r.get("run_key") not in {run_key(scenario, r["frequency_hz"], {}, c) for c in asked}:
             return {}
     return {float(f): tuple(b) for f, b in record["bands"][scenario].items()}
 

@@ -145,8 +145,8 @@ def _typed(column: str, text: str):
         return None
     if column in _TEXT_COLUMNS:
         return text
-    if column == "cycles":
-        return int(text)
+    if column == "cycles":  # the cycles run, or "auto" where a point failed before a count
+        return int(text) if text.isdigit() else text
     if column in _BOOL_COLUMNS:
         return text == "true"
     if column in _FLOAT_COLUMNS:

@@ -325,6 +325,9 @@ def test_the_band_is_drawn_only_for_the_default_design_under_this_code(tmp_path)
     bands.write_text(json.dumps(record))
     row = {"frequency_hz": "1.0", "cycles": "4", "run_key": run_key("horizontal-paper", 1.0, {}, 4)}
     assert default_design_band("horizontal-paper", [row], bands) == {1.0: (3.0, 3.5)}
+    # A default sweep's row (cycles="auto": the key says auto, the column how many ran).
+    auto = {"frequency_hz": "1.0", "cycles": "3", "run_key": run_key("horizontal-paper", 1.0, {}, "auto")}
+    assert default_design_band("horizontal-paper", [auto], bands) == {1.0: (3.0, 3.5)}
     assert default_design_band("vertical-acrylic", [row], bands) == {}  # no band of that scene
     changed = row | {
         "run_key": run_key("horizontal-paper", 1.0, {}, 4, calibrated_design().replace({"bias_m": 4.5e-3}))
