@@ -111,7 +111,9 @@ def test_snap_through_voltage_is_the_fold_of_the_net_force(actuator):
 
 
 @pytest.mark.parametrize(
-    ("width", "on_links"), [(0.6e-3, False), (0.8e-3, True)], ids=["paper-model-0.6mm", "loaded-0.8mm"]
+    ("width", "on_links"),
+    [(0.6e-3, False), pytest.param(0.8e-3, True, marks=pytest.mark.slow)],  # loaded: its table
+    ids=["paper-model-0.6mm", "loaded-0.8mm"],
 )
 def test_no_snap_through_when_the_links_are_too_stiff(width, on_links):
     # The drawn 0.6 mm links are too stiff for the membrane on the shuttle alone; the line load

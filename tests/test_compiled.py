@@ -220,6 +220,7 @@ def test_a_cache_folder_that_cannot_be_written_builds_elsewhere(monkeypatch, tmp
     assert path.is_file() and blocked not in path.parents
 
 
+@pytest.mark.slow  # the loaded links' table of the design, half a minute cold
 def test_loaded_links_fall_back_to_python_with_a_warning():
     with pytest.warns(compiled.CompiledLawWarning, match="membrane_on_links"):
         sim = Simulator("bench-actuator", callback="compiled", membrane_on_links=True)

@@ -144,6 +144,7 @@ def test_cross_validate_cli_fits_one_pad_force_and_predicts_the_other_and_resume
     assert len(folds.read_text().splitlines()) == 3
 
 
+@pytest.mark.slow  # two fits with a link-width scan each
 def test_a_datum_the_fold_cannot_meet_keeps_its_field_at_the_prior():
     # A Bi-DEA stroke no link width gives (20 mm) stands for a datum that cannot be met once
     # another is held out: the fold drops it and says so; the fit on all data refuses it.

@@ -58,7 +58,15 @@ def _run(scenario: str, design, steps: int = 400):
     return arrays, np.array(trajectory)
 
 
-@pytest.mark.parametrize("path", RobotDesign.paths())
+# The membrane on the links builds its loaded table for the design (half a minute cold): in
+# the full suite only.
+@pytest.mark.parametrize(
+    "path",
+    [
+        pytest.param(p, marks=pytest.mark.slow) if p == "assembly.membrane_on_links" else p
+        for p in RobotDesign.paths()
+    ],
+)
 def test_changing_a_design_field_changes_the_model_or_the_run(path):
     base = calibrated_design()
     slot = path.removeprefix("membrane.branch_").split("_")[0]

@@ -238,6 +238,7 @@ def test_the_stored_loaded_links_design_loads_and_puts_the_membrane_on_the_links
     assert 0.2e-3 < design.mechanism.link_width_m < 0.6e-3
 
 
+@pytest.mark.slow  # a loaded table of a soft design, built cold
 def test_past_a_corner_a_small_load_is_followed_on_the_image_that_bulges_with_it():
     # 0.6 mm links buckle into C at d = 0.06 h; 0.15 mm past it, at 0.035 N/m, a continuation
     # through the corner stayed on the image bulging against the load, which folded within

@@ -87,7 +87,15 @@ def truss_force(params, d):
 SWEEP_WIDTHS = np.geomspace(0.05e-3, 0.6e-3, 6)  # rho = w**2/(12 L**2): 4.4e-7 to 6.7e-5
 
 
-@pytest.mark.parametrize("bias", [3e-3, 4e-3, 4.5e-3, 5.5e-3])
+# The paper's 4 mm in the quick loop; the other biases of the grid in the full suite.
+@pytest.mark.parametrize(
+    "bias",
+    [
+        pytest.param(3e-3, marks=pytest.mark.slow),
+        4e-3,
+        *(pytest.param(b, marks=pytest.mark.slow) for b in (4.5e-3, 5.5e-3)),
+    ],
+)
 def test_axial_stretch_over_link_widths(bias):
     # Thin links used to fail two ways. For d < 0 they are pulled taut (alpha ~ 1e5, kc
     # ~ 1e-67) out of the multistart grid's reach, so a self-crossing loop was followed
