@@ -292,8 +292,8 @@ def _callback_for_workers(args):
 
 def _run_overrides(args) -> dict:
     """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
-    overrides = _overrides(args)
-    for key in ("bias_m", "timestep", "integrator", "callback", *STEP_KEYS):
+    overrides = _overrides(args) | _step_overrides(args)
+    for key in ("bias_m", "timestep", "integrator", "callback"):
         if getattr(args, key) is not None:
             overrides[key] = getattr(args, key)
     if args.reverse:
