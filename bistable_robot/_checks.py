@@ -7,6 +7,7 @@ fix the input without reading a traceback.
 
 from __future__ import annotations
 
+import difflib
 import math
 
 import numpy as np
@@ -81,12 +82,16 @@ def require_in_range(
 
 
 _UNIT_SLIPS = (
+    ("_v_per_m", 1e6, "MV/m"),  # before "_m"
+    ("_m_s", 1e-3, "mm/s"),  # before "_s"
     ("_m", 1e-3, "mm"),
     ("_v", 1e3, "kV"),
     ("_s", 1e-3, "ms"),
     ("_kg", 1e-3, "g"),
     ("_a", 1e-6, "uA"),
     ("_f", 1e-9, "nF"),
+    ("_pa", 1e3, "kPa"),
+    ("_n", 1e-3, "mN"),
 )
 """Suffix of an SI name, the factor from the unit people type by mistake, and that unit."""
 
@@ -106,3 +111,13 @@ def require_finite_array(name: str, values) -> np.ndarray:
         bad = array[~np.isfinite(array)].ravel()[0]
         raise ValueError(f"{name} contains {bad!r}; all elements must be finite real numbers")
     return array
+
+
+def unknown_name_error(what: str, name: str, names) -> ValueError:
+    """The ValueError for a ``name`` that is none of ``names``, in one short line: the closest,
+    then the next four as leaf names (a dotted name is matched among the dotted ones, a plain
+    one among the plain ones)."""
+    pool = [n for n in names if ("." in n) == ("." in str(name))] or list(names)
+    best, *others = difflib.get_close_matches(str(name), pool, n=5, cutoff=0)
+    others = ", ".join(n.rsplit(".", 1)[-1] for n in others)
+    return ValueError(f"{what} {name!r} is unknown (did you mean {best!r}?); also close: {others}")

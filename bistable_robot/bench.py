@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bistable_robot._checks import require_in_range
 from bistable_robot.design import Substrates
 from bistable_robot.paper import number
 
@@ -138,6 +139,17 @@ BENCH_TESTS = {
 """Every bench test, in the order :func:`~bistable_robot.calibration.calibrate` fits them."""
 
 
+PHYSICAL_RANGES = {
+    "bias_m": (0.0, 0.02),  # the links' 21 mm span
+    "voltage_v": (50.0, 20e3),  # the pads' and sectors' kilovolts: a few volts is kV typed
+    "displacement_m": (0.0, 0.05),  # the 50 mm frame
+    "force_n": (0.0, 50.0),  # past any pad's or actuator's newtons: hundreds is mN typed
+    "frequency_hz": (0.0, 100.0),
+    "speed_m_s": (0.0, 0.1),  # 100 mm/s, thirty times the paper's fastest crawl
+}
+"""Open range ``(low, high]`` of each bench number's magnitude (SI), wide for this robot."""
+
+
 def _cell_number(column: str, value) -> float:
     """``value`` (a number, or a CSV cell's text) as a finite float; the error names the column.
     A bool is no number here (``True`` would read as 1)."""
@@ -228,6 +240,24 @@ class BenchRow:
             raise ValueError(
                 f"column substrate: {self.substrate!r} is unknown; allowed: {list(SUBSTRATE_NAMES)}"
             )
+        self._check_physical()
+
+    def _check_physical(self):
+        """Each number inside what a bench of this robot can read (:data:`PHYSICAL_RANGES`):
+        a value typed in kV, mm, mN or mm/s is refused with the hint of the SI one."""
+        for column, (low, high) in PHYSICAL_RANGES.items():
+            value = getattr(self, column)
+            if value is None or (column == "voltage_v" and value == 0.0 and self.test == "mechanism_drag"):
+                continue
+            if column in ("displacement_m", "force_n"):
+                value = abs(value)  # a drag curve runs on either side of zero
+                if value == 0.0:
+                    continue
+            try:
+                require_in_range(column, value, low, high, low_inclusive=False)
+            except ValueError as error:
+                text = str(error).removeprefix(f"{column}=").replace("allowed", "physical", 1)
+                raise ValueError(f"column {column}: {text} (of a {self.test} row, SI units)") from None
 
     @property
     def measured(self) -> float:

@@ -48,7 +48,7 @@ from bistable_robot import beam, dea, disk_cache, mechanism
 from bistable_robot._checks import require_positive
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.elastomer import Elastomer
-from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V
+from bistable_robot.gait import PAPER_ACTUATOR_VOLTAGE_V
 from bistable_robot.loaded_lookup import DirectLoadedLinks, LoadedMechanismLookup
 from bistable_robot.mechanism import MechanismLookup, MechanismParams, bias_too_small_message, equilibria
 
@@ -268,7 +268,7 @@ def _load_range(mechanism, material, geometry, travel) -> tuple[float, float]:
     u = np.linspace(*travel, 401)
     frozen = dea.bonded_state(material)
     largest = 0.0
-    for voltages in ((0.0, 0.0), (MAX_ACTUATOR_VOLTAGE_V, 0.0), (0.0, MAX_ACTUATOR_VOLTAGE_V)):
+    for voltages in ((0.0, 0.0), (PAPER_ACTUATOR_VOLTAGE_V, 0.0), (0.0, PAPER_ACTUATOR_VOLTAGE_V)):
         relaxed = dea.dea_force_relaxed(u, *voltages, material=material, geometry=geometry)
         held = [dea.dea_force(x, *voltages, frozen, material=material, geometry=geometry) for x in u[::8]]
         largest = max(largest, float(np.max(np.abs(relaxed))), float(np.max(np.abs(held))))

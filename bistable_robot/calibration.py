@@ -13,7 +13,7 @@ field fitted                   row of ``PAPER_BENCH`` (paper datum)
 ``shear_modulus_a_pa``         ``actuator_stroke``: I-DEA step displacement 2.89 mm at 4 kV
 ``ea_force_at_reference_n``    ``pad_force`` on acrylic, 490 mN at 2.5 kV (Fig. 8)
 paper friction coefficient     ``pad_force`` on paper, 549 mN at 2.5 kV (Fig. 8)
-``link_width_m`` (effective)   ``bidea_stroke``: Bi-DEA (h = 4 mm) 4.35 mm at 4 kV (Fig. 6a)
+``kerf_loss_m`` (links)        ``bidea_stroke``: Bi-DEA (h = 4 mm) 4.35 mm at 4 kV (Fig. 6a)
 ``release_time_s`` (pads)      ``crawl_speed``: 3.33 mm/s on horizontal paper at 1 Hz (Fig. 11)
 =============================  ==========================================================
 
@@ -32,10 +32,13 @@ Fit rules, in this order (each fit uses the fields fitted before it):
    the rows on substrates whose friction stays at its prior (``prior_friction``, default
    acrylic: a literature value), then each other substrate's friction to its rows. The exponent
    ``n`` stays at the base design's.
-4. ``mechanism_drag`` (direct) or else ``bidea_stroke`` -> effective link width. A drag curve
+4. ``mechanism_drag`` (direct) or else ``bidea_stroke`` -> the links' kerf loss. A drag curve
    identifies the bending stiffness ``E w^3`` (and, with axial stretch, weakly ``E w``), not E
-   and w apart: w is fitted at the base design's E. If both kinds of rows are given, the width
-   is fitted to the drag rows and the ``bidea_stroke`` rows are reported as a check.
+   and w apart: the effective width w is fitted at the base design's E, and the loss is the
+   drawn width (``mechanism.link_width_m``, what was cut) less w. A loss outside
+   ``[0, MAX_KERF_LOSS_M]`` is refused: the drawn width or the rows are wrong. If both kinds of
+   rows are given, the width is fitted to the drag rows and the ``bidea_stroke`` rows are
+   reported as a check.
 5. ``crawl_speed`` -> the pads' release time (their residual charge), which no bench of the
    paper measured and which sets how long the pad that lets go still holds (FIELD_NOTES
    section 5). Each evaluation is a crawl of the MuJoCo model (:func:`crawl_cycles` cycles,
@@ -58,6 +61,7 @@ import dataclasses
 import functools
 import json
 import math
+import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -79,7 +83,7 @@ from bistable_robot.dea import DEAGeometry
 from bistable_robot.design import RobotDesign
 from bistable_robot.elastomer import Elastomer
 from bistable_robot.errors import NoEquilibriumError
-from bistable_robot.mechanism import stable_path
+from bistable_robot.mechanism import MAX_KERF_LOSS_M, stable_path
 from bistable_robot.paper import CALIBRATION_KEYS, number
 
 CALIBRATION_FILE = "calibration.json"
@@ -143,19 +147,24 @@ def _drag_forces(design: RobotDesign, rows: Sequence[BenchRow]) -> np.ndarray:
 
 def _crawl_speed(design: RobotDesign, row: BenchRow) -> float:
     """Crawl speed (m/s) of the MuJoCo model on horizontal ``row.substrate``; NaN if it fell."""
+    from bistable_robot.errors import NoSwitchWarning
     from bistable_robot.scenes import study_callback
     from bistable_robot.simulator import simulate  # MuJoCo only for this test
 
-    summary = simulate(
-        f"horizontal-{row.substrate}",
-        frequency=row.frequency_hz,
-        cycles=crawl_cycles(row.frequency_hz),
-        design=design,
-        callback=study_callback(),
-        # The fit's crawls at the fine step throughout, the accuracy study's reference for the
-        # adaptive step (within 0.2 % of it): a calibration is made once and consumes its datum.
-        coarse_timestep=0,
-    ).summary
+    with warnings.catch_warnings():
+        # A fit's trials cross designs whose shuttle does not switch (a release time that clamps
+        # it): their speeds are what the fit needs, not a user's run to warn about.
+        warnings.simplefilter("ignore", NoSwitchWarning)
+        summary = simulate(
+            f"horizontal-{row.substrate}",
+            frequency=row.frequency_hz,
+            cycles=crawl_cycles(row.frequency_hz),
+            design=design,
+            callback=study_callback(),
+            # The fit's crawls at the fine step throughout, the accuracy study's reference for the
+            # adaptive step (within 0.2 % of it): a calibration is made once and consumes its datum.
+            coarse_timestep=0,
+        ).summary
     return math.nan if summary["fell"] else summary["speed_mm_s"] * 1e-3
 
 
@@ -291,7 +300,9 @@ def _fit_pads(
 ) -> tuple[dict[str, float], list[str]]:
     """``({path: value}, notes)`` of the pad fit (see the module docstring, rule 3)."""
     weight = _pad_weight_n(design)
-    level = {id(r): float(pad.steady_adhesion_level(r.voltage_v, design.pads)) for r in rows}
+    # The force per F_ref: the voltage's level times the benched pad's area over the reference's.
+    scale = design.pads.area_ratio
+    level = {id(r): scale * float(pad.steady_adhesion_level(r.voltage_v, design.pads)) for r in rows}
     reference = [r for r in rows if r.substrate in prior_friction]
     changes, notes = {}, []
     ea_force = design.pads.ea_force_at_reference_n
@@ -345,7 +356,7 @@ def _link_width_root(actuator: BiDEA, voltage_v: float, target_m: float, where: 
     low_m, high_m = LINK_WIDTH_SCAN_M
 
     def miss(width: float) -> float:
-        trial = replace(actuator, mechanism=replace(actuator.mechanism, link_width_m=width))
+        trial = replace(actuator, mechanism=replace(actuator.mechanism, link_width_m=width, kerf_loss_m=0.0))
         return bidea.step_stroke(trial, voltage_v) - target_m
 
     widths = np.linspace(low_m, high_m, 12)
@@ -384,6 +395,28 @@ def _snap_edge(miss, snapping_m: float, stuck_m: float, between: float, xtol_m: 
     return snapping_m
 
 
+def _effective_width(design: RobotDesign, width_m: float) -> RobotDesign:
+    """``design`` whose links bend with ``width_m`` (m): drawn so, no loss (a trial of a fit)."""
+    return design.replace({"mechanism.link_width_m": width_m, "mechanism.kerf_loss_m": 0.0})
+
+
+def _kerf_loss(design: RobotDesign, width_m: float, rows: Sequence[BenchRow]) -> float:
+    """The loss (m) that leaves the effective ``width_m`` of ``design``'s drawn width.
+
+    Raises:
+        ValueError: Naming the rows, if the loss leaves ``[0, MAX_KERF_LOSS_M]``.
+    """
+    drawn = design.mechanism.link_width_m
+    loss = drawn - width_m
+    if not 0.0 <= loss <= MAX_KERF_LOSS_M:
+        raise ValueError(
+            f"{_sources([r.source for r in rows])}: the fitted effective link width {width_m:.4g} m needs "
+            f"mechanism.kerf_loss_m={loss:.4g} m from the drawn mechanism.link_width_m={drawn:g} m; "
+            f"allowed [0, {MAX_KERF_LOSS_M:g}] m: is the drawn width the one cut, and are the rows in SI?"
+        )
+    return loss
+
+
 def fit_link_width(actuator: BiDEA) -> float:
     """Effective link width (m) that gives the Bi-DEA (h = 4 mm) stroke datum at 4 kV.
 
@@ -408,7 +441,7 @@ def _fit_width_to_strokes(design: RobotDesign, rows: Sequence[BenchRow]) -> floa
     measured = np.array([r.displacement_m for r in rows])
 
     def residuals(x):
-        trial = design.replace({"mechanism.link_width_m": math.exp(x[0])})
+        trial = _effective_width(design, math.exp(x[0]))
         model = np.array([_model_value(trial, r) for r in rows])
         return np.where(np.isnan(model), 0.0, model) / measured - 1.0  # pull-in: no stroke kept
 
@@ -434,7 +467,7 @@ def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
 
     measured = np.array([r.force_n for r in rows])
     scales = _drag_scales(rows)
-    width = design.mechanism.link_width_m
+    width = design.mechanism.effective_link_width_m
     base = _drag_forces(design, rows) / scales
     ratio = float(np.dot(base, measured / scales) / np.dot(base, base))
     if not ratio > 0.0:
@@ -447,7 +480,7 @@ def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     start = min(width * ratio ** (1.0 / 3.0), 0.99 * high)
 
     def residuals(x):
-        trial = design.replace({"mechanism.link_width_m": math.exp(x[0])})
+        trial = _effective_width(design, math.exp(x[0]))
         return (_drag_forces(trial, rows) - measured) / scales
 
     bounds = (math.log(1e-6), math.log(high))
@@ -491,7 +524,7 @@ def fittable_fields() -> tuple[str, ...]:
         "membrane.shear_modulus_a_pa",
         "pads.ea_force_at_reference_n",
         *(f"substrates.{s}_friction_coefficient" for s in SUBSTRATE_NAMES),
-        "mechanism.link_width_m",
+        "mechanism.kerf_loss_m",
         "pads.release_time_s",
     )
 
@@ -652,7 +685,7 @@ def calibrate(
 
     if of["actuator_force"]:
         width = _fit_electrode_width(work, take("actuator_force"))
-        work = work.replace({"actuator.electrode_width_m": width})
+        work = _fitted(work, {"actuator.electrode_width_m": width}, take("actuator_force"))
         fitted.append(
             (
                 "actuator.electrode_width_m",
@@ -662,7 +695,8 @@ def calibrate(
             )
         )
     if of["actuator_stroke"]:
-        work = work.replace({"membrane.shear_modulus_a_pa": _fit_modulus(work, take("actuator_stroke"))})
+        modulus = _fit_modulus(work, take("actuator_stroke"))
+        work = _fitted(work, {"membrane.shear_modulus_a_pa": modulus}, take("actuator_stroke"))
         fitted.append(
             (
                 "membrane.shear_modulus_a_pa",
@@ -672,16 +706,15 @@ def calibrate(
             )
         )
         if any(r.displacement_m != 0.0 for r in take("actuator_force")):
-            work = work.replace(
-                {"actuator.electrode_width_m": _fit_electrode_width(work, take("actuator_force"))}
-            )
+            width = _fit_electrode_width(work, take("actuator_force"))
+            work = _fitted(work, {"actuator.electrode_width_m": width}, take("actuator_force"))
             notes.append(
                 "actuator_force rows away from u = 0 depend on the modulus: electrode width refitted "
                 "at the fitted modulus"
             )
     if of["pad_force"]:
         changes, pad_notes = _fit_pads(work, take("pad_force"), prior_friction)
-        work = work.replace(changes)
+        work = _fitted(work, changes, take("pad_force"))
         notes += pad_notes
         for path in changes:
             if path == "pads.ea_force_at_reference_n":
@@ -693,14 +726,15 @@ def calibrate(
     checks: set[int] = set()
     stretch = "with axial stretch" if design.assembly.axial_stretch else "inextensible"
     if of["mechanism_drag"]:
-        work = work.replace({"mechanism.link_width_m": _fit_width_to_drag(work, take("mechanism_drag"))})
+        width = _fit_width_to_drag(work, take("mechanism_drag"))
+        work = _fitted(work, {"mechanism.kerf_loss_m": _kerf_loss(work, width, take("mechanism_drag"))}, [])
         E = design.mechanism.youngs_modulus_pa
         fitted.append(
             (
-                "mechanism.link_width_m",
+                "mechanism.kerf_loss_m",
                 "mechanism_drag",
                 of["mechanism_drag"],
-                f"identifies E w^3; w fitted at E = {E:g} Pa (links {stretch})",
+                f"identifies E w^3; w fitted at E = {E:g} Pa (links {stretch}), loss = drawn - w",
             )
         )
         notes.append(
@@ -714,18 +748,20 @@ def calibrate(
                 "(the direct measurement) and the bidea_stroke residuals are a check"
             )
     elif of["bidea_stroke"]:
-        work = work.replace({"mechanism.link_width_m": _fit_width_to_strokes(work, take("bidea_stroke"))})
+        width = _fit_width_to_strokes(work, take("bidea_stroke"))
+        work = _fitted(work, {"mechanism.kerf_loss_m": _kerf_loss(work, width, take("bidea_stroke"))}, [])
         fitted.append(
             (
-                "mechanism.link_width_m",
+                "mechanism.kerf_loss_m",
                 "bidea_stroke",
                 of["bidea_stroke"],
-                f"effective link width at E = {design.mechanism.youngs_modulus_pa:g} Pa, "
+                f"drawn less effective link width at E = {design.mechanism.youngs_modulus_pa:g} Pa, "
                 f"bonded at {design.assembly.bonded_state}, links {stretch}, relaxed membrane",
             )
         )
     if of["crawl_speed"]:
-        work = work.replace({"pads.release_time_s": _fit_release_time(work, take("crawl_speed"))})
+        release = _fit_release_time(work, take("crawl_speed"))
+        work = _fitted(work, {"pads.release_time_s": release}, take("crawl_speed"))
         fitted.append(
             (
                 "pads.release_time_s",
@@ -735,7 +771,29 @@ def calibrate(
                 "every other speed stays a prediction",
             )
         )
+    else:
+        warnings.warn(
+            "calibrate: no crawl_speed row, so pads.release_time_s, the field that sets the crawl speed, "
+            f"stays at the base design's {work.pads.release_time_s:g} s (the stored calibration fits it "
+            "to the paper's 3.33 mm/s at 1 Hz on paper)",
+            stacklevel=2,
+        )
+        notes.append(
+            "no crawl_speed row: pads.release_time_s, which sets the crawl speed, stays at the base design's"
+        )
     return work, _report(design, work, rows, fitted, checks, notes)
+
+
+def _fitted(work: RobotDesign, changes: dict[str, float], rows: Sequence[BenchRow]) -> RobotDesign:
+    """``work`` with a fit's ``changes``; a fitted value outside its field's physical range is
+    refused, naming the rows it was fitted to (none: the fit checked its own range)."""
+    try:
+        return work.replace(changes)
+    except ValueError as error:
+        raise ValueError(
+            f"{_sources([r.source for r in rows])}: the fit leaves the field's physical range: {error}; "
+            "are the rows in SI units (m, V, N, m/s)?"
+        ) from None
 
 
 def _check_rows_fit_design(design: RobotDesign, rows: Sequence[BenchRow]) -> None:
@@ -849,7 +907,7 @@ FITTED_FIELDS = {
     "shear_modulus_a_pa": "membrane.shear_modulus_a_pa",
     "ea_force_at_reference_n": "pads.ea_force_at_reference_n",
     "paper_friction_coefficient": "substrates.paper_friction_coefficient",
-    "link_width_m": "mechanism.link_width_m",
+    "kerf_loss_m": "mechanism.kerf_loss_m",
     "release_time_s": "pads.release_time_s",
 }
 """Key of each fitted value in ``calibration.json`` -> the design field it sets."""

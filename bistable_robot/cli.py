@@ -6,6 +6,12 @@ cannot be written) and exits 2; output paths are checked before any work. A prob
 equilibrium or a diverging simulation prints one line and exits 3, as do ``sweep`` and
 ``validate`` after writing everything when a point or a row failed (unless
 ``--allow-failures``). Ctrl-C prints one line and exits 130. No tracebacks.
+
+Every flag that takes a physical quantity names its unit in its metavar and help (``--bias MM``,
+``--voltage KV``, ``--frequency HZ``, ``--timestep SECONDS``): a bare number is in that unit, and
+a unit suffix is taken too (``--bias 0.0045m``, ``--voltage 4000V``, ``--timestep 0.1ms``:
+:mod:`bistable_robot.units`). ``--set`` and ``--param`` values are SI, as the fields' names say,
+or carry the unit the name ends in (``--set link_width_m=0.6mm``).
 """
 
 from __future__ import annotations
@@ -17,9 +23,18 @@ import os
 import sys
 import warnings
 
-from bistable_robot import gl_backend
+from bistable_robot import gl_backend, units
+from bistable_robot._checks import unknown_name_error
+from bistable_robot.design import RobotDesign
 from bistable_robot.errors import NoEquilibriumError, SimulationError
-from bistable_robot.scenes import SCENARIOS
+from bistable_robot.scenes import (
+    COARSE_TIMESTEP_S,
+    FINE_WINDOW_RELEASE_TIMES,
+    FINE_WINDOW_S,
+    GAIT_NAMES,
+    SCENARIOS,
+    SETTING_NAMES,
+)
 from bistable_robot.sweep_store import is_failed, parse_value
 
 EXIT_BAD_INPUT = 2
@@ -35,23 +50,67 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _millimetres(text: str) -> float:
-    """argparse type: a length given in mm, returned in m."""
-    try:
-        return float(text) * 1e-3
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of millimetres") from None
+def _quantity(unit: str, default_unit: str, slip=None):
+    """argparse type: a number in ``default_unit``, or with a unit of ``unit`` (``4mm``, ``0.004m``:
+    :func:`bistable_robot.units.quantity`), returned in ``unit``. ``slip(text, value)`` says why a
+    value that parses is a slip (a wrong unit, most likely), or returns None."""
+
+    def parse(text: str) -> float:
+        try:
+            value = units.quantity(text, unit, default_unit)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        why = slip and slip(text, value)
+        if why:
+            raise argparse.ArgumentTypeError(why)
+        return value
+
+    return parse
 
 
-def _bias_millimetres(text: str) -> float:
-    """argparse type: the shuttle bias in mm, returned in m; a value under 0.1 mm is a unit slip."""
-    bias = _millimetres(text)
-    if 0.0 < bias < 1e-4:  # zero and negatives: the library names the allowed range
-        raise argparse.ArgumentTypeError(
-            f"{text!r} mm is far below any bi-stable bias (the paper's robot uses 4 and 4.5); "
-            "--bias takes millimetres"
-        )
-    return bias
+def _typed(text: str, default_unit: str) -> str:
+    """``text`` as read: ``0.004 mm`` for a bare ``0.004``, ``0.004mm`` as typed."""
+    return text.strip() if units.split_unit(text) else f"{text.strip()} {default_unit}"
+
+
+def _bare_hint(text: str, default_unit: str, meant_unit: str, meant: float) -> str:
+    """For a bare number: that it is read in ``default_unit``, and ``text`` in ``meant_unit``
+    (``meant``, in ``default_unit``) as the likely intent; nothing if a unit was typed."""
+    if units.split_unit(text):
+        return ""
+    meant_text = f"{text.strip()}{meant_unit} ({meant:g} {default_unit})"
+    return f"; a bare number is {default_unit}: did you mean {meant_text}?"
+
+
+def _bias_slip(text: str, bias: float) -> str | None:
+    """A bias under 0.1 mm is a unit slip: no bi-stable link is biased so little (zero and
+    negatives pass: the library names the allowed range)."""
+    if not 0.0 < bias < 1e-4:
+        return None
+    why = f"{_typed(text, 'mm')} is far below any bi-stable bias (the paper's robot uses 4 and 4.5 mm)"
+    return why + _bare_hint(text, "mm", "m", bias * 1e6)
+
+
+def _voltage_slip(text: str, volts: float) -> str | None:
+    """A voltage above 100 kV is a unit slip: 25 times the paper's 4 kV, where a membrane tens of
+    micrometres thick has long broken down."""
+    if not volts > 1e5:
+        return None
+    why = f"{_typed(text, 'kV')} is far above any DEA voltage (the paper drives 4 kV)"
+    return why + _bare_hint(text, "kV", "V", volts * 1e-6)
+
+
+_bias = _quantity("m", "mm", _bias_slip)
+"""argparse type: the shuttle bias, bare in mm (the paper's unit), returned in m."""
+_kilovolts = _quantity("V", "kV", _voltage_slip)
+"""argparse type: a voltage, bare in kV (the paper's unit), returned in V."""
+_seconds = _quantity("s", "s")
+"""argparse type: a time, bare in s, returned in s (``100ms`` too)."""
+_hertz = _quantity("Hz", "Hz")
+"""argparse type: a frequency, bare in Hz."""
+
+BIAS_HELP = "shuttle bias h, a bare number in mm or with a unit (4.5mm, 0.0045m)"
+FREQUENCY_HELP = "gait frequency, a bare number in Hz or with the unit (0.5Hz)"
 
 
 def _cycles(text: str) -> int | str:
@@ -62,14 +121,6 @@ def _cycles(text: str) -> int | str:
         return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of cycles or 'auto'") from None
-
-
-def _kilovolts(text: str) -> float:
-    """argparse type: a voltage given in kV, returned in V."""
-    try:
-        return float(text) * 1e3
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of kilovolts") from None
 
 
 def _output_folder(text: str) -> str:
@@ -96,17 +147,28 @@ def _cmd_forces(args) -> int:
     return 0
 
 
-def _cmd_mechanism(args) -> int:
+def _quasi_static_design(args, **given):
+    """The design of ``mechanism`` and ``bidea``: ``--design`` (default the calibrated design) with
+    ``--set`` and the ``given`` flags' fields (:func:`_with_flags`) applied."""
     from bistable_robot.design import calibrated_design
+
+    return (_design(args) or calibrated_design()).replace(_with_flags(args, given))
+
+
+def _cmd_mechanism(args) -> int:
     from bistable_robot.mechanism import MechanismLookup, MechanismParams, equilibria
 
-    calibrated = calibrated_design().replace({"mechanism.bias_m": args.bias}).mechanism
-    params = MechanismParams(bias_m=args.bias) if args.nominal else calibrated
-    found = equilibria(params, axial_stretch=not args.inextensible)
-    lookup = MechanismLookup.build(params, axial_stretch=not args.inextensible)
+    if args.nominal and (args.design or args.set):
+        raise ValueError("--nominal is the paper's nominal links, --design and --set your own: give one")
+    inextensible = False if args.inextensible else None  # the flag sets axial_stretch false
+    design = _quasi_static_design(args, bias_m=args.bias_m, axial_stretch=inextensible)
+    params = MechanismParams(bias_m=design.mechanism.bias_m) if args.nominal else design.mechanism
+    axial_stretch = design.assembly.axial_stretch
+    found = equilibria(params, axial_stretch=axial_stretch)
+    lookup = MechanismLookup.build(params, axial_stretch=axial_stretch)
     record = {
         "params": params.__dict__,
-        "axial_stretch": not args.inextensible,
+        "axial_stretch": axial_stretch,
         **found,
         "lookup_range_m": lookup.displacement_range,
         "lookup_max_interpolation_error_n": lookup.max_interpolation_error_n,
@@ -116,34 +178,95 @@ def _cmd_mechanism(args) -> int:
 
 
 def _cmd_bidea(args) -> int:
-    from bistable_robot.report import bidea_prediction
+    """The numbers of :func:`bistable_robot.report.bidea_prediction`, for any design."""
+    from bistable_robot import bidea, dea
 
-    print(json.dumps(bidea_prediction(args.bias, args.voltage, bonded_state=args.bonded_state), indent=2))
+    design = _quasi_static_design(args, bias_m=args.bias_m, bonded_state=args.bonded_state)
+    actuator, volts = design.bidea(), args.voltage
+    stroke = bidea.step_stroke(actuator, volts)
+    force, where = bidea.max_output_force(actuator, volts)
+    record = {
+        "bias_m": design.mechanism.bias_m,
+        "voltage_v": volts,
+        "bonded_state": actuator.bonded_state,
+        "link_width_m": actuator.mechanism.link_width_m,
+        "effective_link_width_m": actuator.mechanism.effective_link_width_m,
+        "stroke_m": stroke,
+        "max_output_force_n": force,
+        "max_output_force_at_m": where,
+        "voltage_off_rest_m": bidea.settle(actuator, stroke, 0.0, 0.0),
+        "snap_through_voltage_v": bidea.snap_through_voltage(actuator),
+        "idea_stroke_m": dea.step_displacement(volts, material=actuator.material, geometry=design.actuator),
+    }
+    print(json.dumps(record, indent=2))
     return 0
 
 
+DESIGN_NAMES = (*RobotDesign.paths(), *(path.rsplit(".", 1)[1] for path in RobotDesign.paths()))
+"""The names ``--set`` takes for a design field: its dotted path or its leaf name."""
+RUN_NAMES = (*DESIGN_NAMES, *SETTING_NAMES, *GAIT_NAMES)
+"""The names a run's ``--set`` and ``--param`` take: design fields, settings, gait fields."""
+SECONDS_SETTINGS = ("timestep", "coarse_timestep")
+"""The settings in s whose names do not end in ``_s``."""
+
+
+def _check_name(flag: str, key: str, names) -> None:
+    """A ``flag`` key that is none of ``names`` is bad input, named in one short line with the
+    five closest (a dotted key among the dotted paths, a plain one among the plain names)."""
+    if key not in names:
+        raise unknown_name_error(flag, key, names)
+
+
+def _value(key: str, text: str):
+    """``key``'s value from ``text``: a bool, a float or a name (as
+    :func:`~bistable_robot.sweep_store.parse_value` reads them, SI), or a number with a unit of
+    the quantity ``key`` names by its suffix (``link_width_m=0.6mm``, ``timestep=0.1ms``)."""
+    if units.split_unit(text) is None:
+        return parse_value(text)
+    unit = "s" if key in SECONDS_SETTINGS else units.suffix_unit(key)
+    if unit is None and key not in RUN_NAMES:  # a misspelt name: the check of the names says so
+        return text
+    if unit is None:
+        raise argparse.ArgumentTypeError(f"{key}={text}: {key} takes a bare number, without a unit")
+    try:
+        return units.quantity(text, unit)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{key}={text}: {key} is in {unit} (its name says so); write a bare number in {unit} or "
+            f"one with {units.SPELLINGS[unit]}"
+        ) from None
+
+
 def _override(text: str) -> tuple[str, object]:
-    """argparse type: ``key=value`` for one override; the value read as ``--param``'s are
-    (:func:`~bistable_robot.sweep_store.parse_value`: bool, float or a name, checked by the run)."""
+    """argparse type: ``key=value`` for one override (:func:`_value`; the name is checked by
+    :func:`_overrides`)."""
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=value")
-    return key, parse_value(value)
+    return key, _value(key, value)
 
 
 OVERRIDE_HELP = (
     "a design field (a dotted path such as mechanism.link_width_m, or a unique leaf name such as "
     "bias_m: `bistable-robot design` lists them), a numerical setting (timestep, integrator, cone, "
-    "impratio, noslip_iterations, lookup_points, lookup_interpolation, fidelity, callback) or a gait field "
-    "(actuator_voltage_v, pad_voltage_v, phase_split, reverse, actuator_delay_s)"
+    "impratio, noslip_iterations, lookup_points, lookup_interpolation, fidelity, callback, coarse_timestep, "
+    "fine_window_s) or a gait field (actuator_voltage_v, pad_voltage_v, phase_split, reverse, "
+    "actuator_delay_s); a value in SI units, or with the unit its name ends in (link_width_m=0.6mm, "
+    "timestep=0.1ms)"
 )
 
 
-DESIGN_SET_HELP = "a design field and its value, repeatable (a dotted path or a unique leaf name)"
+DESIGN_SET_HELP = (
+    "a design field and its value, repeatable (a dotted path or a unique leaf name; SI units, or with "
+    "the unit its name ends in: link_width_m=0.6mm)"
+)
 
 
-def _add_design_arguments(parser: argparse.ArgumentParser, *, set_help: str | None = None) -> None:
-    """``--design FILE.toml`` and the repeatable ``--set KEY=VALUE``, as every run command has."""
+def _add_design_arguments(
+    parser: argparse.ArgumentParser, *, set_help: str | None = None, design_only: bool = False
+) -> None:
+    """``--design FILE.toml`` and the repeatable ``--set KEY=VALUE``, as every run command has;
+    ``design_only``: ``--set`` takes design fields alone (:data:`DESIGN_NAMES`)."""
     parser.add_argument(
         "--design",
         metavar="FILE.toml",
@@ -156,8 +279,9 @@ def _add_design_arguments(parser: argparse.ArgumentParser, *, set_help: str | No
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help=set_help or f"an override, repeatable: {OVERRIDE_HELP}",
+        help=set_help or (DESIGN_SET_HELP if design_only else f"an override, repeatable: {OVERRIDE_HELP}"),
     )
+    parser.set_defaults(set_names=DESIGN_NAMES if design_only else RUN_NAMES)
 
 
 def _design(args):
@@ -170,9 +294,10 @@ def _design(args):
 
 
 def _overrides(args) -> dict:
-    """``--set`` as a dict; a key given twice is bad input."""
+    """``--set`` as a dict; a key that is none of the command's names, or is given twice, is bad input."""
     overrides: dict = {}
     for key, value in args.set:
+        _check_name("--set", key, args.set_names)
         if key in overrides:
             raise ValueError(f"--set {key} is given twice ({overrides[key]!r} and {value!r})")
         overrides[key] = value
@@ -206,10 +331,13 @@ def _cmd_design(args) -> int:
 def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of a gait run that ``crawl`` and ``render`` share (:func:`_run_overrides`)."""
     parser.add_argument("--reverse", action="store_true", help="the reverse gait (walks backward)")
+    _add_bias_argument(parser)
     parser.add_argument(
-        "--bias", dest="bias_m", type=_bias_millimetres, help="shuttle bias h in mm (default 4)"
+        "--timestep",
+        type=_seconds,
+        metavar="SECONDS",
+        help="physics timestep, a bare number in s or with a unit (0.1ms) (default the scene's)",
     )
-    parser.add_argument("--timestep", type=float, help="physics timestep in s (default the scene's)")
     _add_step_arguments(parser)
     parser.add_argument("--integrator", help="MuJoCo integrator: euler, implicit, implicitfast, rk4")
     parser.add_argument(
@@ -226,18 +354,31 @@ def _add_step_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--coarse-timestep",
         dest="coarse_timestep",
-        type=float,
+        type=_seconds,
         metavar="SECONDS",
-        help="the step in s taken away from the gait's edges, a whole multiple of the timestep; 0: every "
-        "step at the timestep (default 0.0005 on the crawl scenes at their own timestep, else 0)",
+        help="the step taken away from the gait's edges, in s or with a unit (0.5ms), a whole multiple of "
+        f"the timestep; 0: every step at the timestep (default {COARSE_TIMESTEP_S * 1e3:g} ms on the crawl "
+        "scenes at their own timestep, else 0)",
     )
     parser.add_argument(
         "--fine-window",
         dest="fine_window_s",
-        type=float,
+        type=_seconds,
         metavar="SECONDS",
-        help="how long in s the timestep is kept after each change of a commanded voltage (default 0.35, "
-        "or 3.6 pad release times where longer)",
+        help="how long the timestep is kept after each change of a commanded voltage, in s or with a unit "
+        f"(350ms) (default {FINE_WINDOW_S:g} s, or {FINE_WINDOW_RELEASE_TIMES:g} pad release times where "
+        "longer)",
+    )
+
+
+def _add_bias_argument(parser: argparse.ArgumentParser) -> None:
+    """``--bias MM``: the design's ``bias_m``, which ``--set bias_m=`` sets too (one or the other)."""
+    parser.add_argument(
+        "--bias",
+        dest="bias_m",
+        type=_bias,
+        metavar="MM",
+        help=f"{BIAS_HELP} (default the design's, 4 mm in the calibrated one; not with --set bias_m=)",
     )
 
 
@@ -290,17 +431,45 @@ def _callback_for_workers(args):
             os.environ[CALLBACK_ENV] = before
 
 
+FLAGS = {
+    "bias_m": "--bias",
+    "bonded_state": "--bonded-state",
+    "axial_stretch": "--inextensible",
+    "timestep": "--timestep",
+    "integrator": "--integrator",
+    "callback": "--callback",
+    "reverse": "--reverse",
+    "fidelity": "--fast",
+    **STEP_FLAGS,
+}
+"""The flags that stand for an override, by the override they set."""
+
+
+def _with_flags(args, given: dict) -> dict:
+    """``--set`` and the ``given`` flags' overrides (``{key: value}``, None where not given). A flag
+    whose override ``--set`` names too (``--bias`` and ``--set bias_m=``) is bad input: neither
+    silently wins."""
+    overrides = _overrides(args)
+    named = {_one_name(key): key for key in overrides}
+    for key, value in given.items():
+        if value is None:
+            continue
+        if _one_name(key) in named:
+            raise ValueError(f"{FLAGS[key]} and --set {named[_one_name(key)]} both set {key}: give one")
+        overrides[key] = value
+    return overrides
+
+
+def _one_name(key: str) -> str:
+    """An override's one name: a design field's dotted path (bias_m is mechanism.bias_m), else ``key``."""
+    return RobotDesign.resolve(key) if key in DESIGN_NAMES else key
+
+
 def _run_overrides(args) -> dict:
     """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
-    overrides = _overrides(args) | _step_overrides(args)
-    for key in ("bias_m", "timestep", "integrator", "callback"):
-        if getattr(args, key) is not None:
-            overrides[key] = getattr(args, key)
-    if args.reverse:
-        overrides["reverse"] = True
-    if args.fast:
-        overrides["fidelity"] = "axis"
-    return overrides
+    given = {key: getattr(args, key, None) for key in ("bias_m", "timestep", "integrator", "callback")}
+    given |= {"reverse": args.reverse or None, "fidelity": "axis" if args.fast else None}
+    return _with_flags(args, given | _step_overrides(args))
 
 
 def _cmd_crawl(args) -> int:
@@ -363,13 +532,10 @@ def _trajectory_note(path, run, how: str | None) -> str:
 
 
 def _cmd_plot(args) -> int:
-    from pathlib import Path
+    from bistable_robot.trajectory import plot_file
 
-    from bistable_robot.trajectory import plot_trajectory
-
-    if not Path(args.file).is_file():
-        raise ValueError(f"FILE {args.file!r}: no such file (a trajectory of `crawl --trajectory`)")
-    print(f"wrote {plot_trajectory(args.file, args.output)}")
+    # A trajectory or a sweep CSV, by its header; anything else is one line naming it (exit 2).
+    print(f"wrote {plot_file(args.file, args.output)}")
     return 0
 
 
@@ -427,7 +593,7 @@ def _validate(args) -> int:
     design = _run_design(args)
     pool = ProcessPoolExecutor(max_workers=args.workers, initializer=ignore_sigint)
     try:
-        with tqdm(desc="runs", file=sys.stderr) as bar:
+        with tqdm(desc="runs", file=sys.stderr, disable=None) as bar:  # None: on a terminal only
 
             def progress(done, total):
                 bar.total = total
@@ -466,7 +632,7 @@ def _run_folds(cases_to_run, store: str, workers, what: str) -> dict:
     store = CaseStore(store)
     pool = default_executor(workers)
     try:
-        with tqdm(desc=what, file=sys.stderr) as bar:
+        with tqdm(desc=what, file=sys.stderr, disable=None) as bar:  # None: on a terminal only
 
             def progress(done, total):
                 bar.total = total
@@ -608,13 +774,20 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
         "render",
         help="render an MP4 video of a gait run (headless)",
         description="Run the crawling gait in a scenario and write an MP4 of it: the links bent as solved, "
-        "the membrane's sectors coloured by their voltage, the pads by adhesion level, a millimetre ruler "
-        "with the front edge's trail, and the time, distance, voltages and pad states as text. "
-        "--panel adds time traces under the picture. Picks OSMesa or EGL when there is no display.",
+        "the membrane's sectors (I and II) coloured by their voltage, the pads by adhesion level, a "
+        "millimetre ruler with the front edge's trail, a colour key, and the time, distance, voltages and "
+        "pad states as text. --panel adds time traces under the picture. Picks OSMesa or EGL when there "
+        "is no display.",
     )
     render.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="scene to run")
-    render.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
-    render.add_argument("--seconds", type=float, required=True, help="simulated duration in s")
+    render.add_argument("--frequency", type=_hertz, required=True, metavar="HZ", help=FREQUENCY_HELP)
+    render.add_argument(
+        "--seconds",
+        type=_seconds,
+        required=True,
+        metavar="SECONDS",
+        help="simulated duration in s or with a unit (500ms)",
+    )
     render.add_argument(
         "-o", "--output", required=True, help="output file, ending in .mp4 (missing folders are created)"
     )
@@ -635,8 +808,11 @@ def add_render_command(subparsers) -> argparse.ArgumentParser:
     render.add_argument(
         "--camera",
         default=None,
-        help="fixed (default: frames the start and the expected travel, never moves), follow (keeps the "
-        "robot centred), or a camera of the scene by name (track, side; gap_side in gap-acrylic)",
+        help="top (orthographic, square-on to the floor, or to the wall in the vertical scenes: the frame "
+        "a rectangle, to scale; the default but in gap-acrylic), fixed (oblique; the default in "
+        "gap-acrylic, whose ceiling over the robot a top view cannot show), both framing the start and the "
+        "expected travel and never moving; follow (oblique, keeps the robot centred); or a camera of the "
+        "scene by name (track, side; gap_side in gap-acrylic)",
     )
     render.add_argument(
         "--plain", action="store_true", help="no shadows or reflections (several times faster headless)"
@@ -669,20 +845,18 @@ def _elements(text: str, values: str) -> list[str]:
 
 
 def _frequency_list(text: str) -> list[float]:
-    """argparse type: comma-separated frequencies (Hz)."""
-    parts = _elements(text, text)
-    try:
-        return [float(part) for part in parts]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers (Hz)") from None
+    """argparse type: comma-separated frequencies, each a bare number in Hz or with the unit (1Hz)."""
+    return [_hertz(part) for part in _elements(text, text)]
 
 
 def _param_values(text: str) -> tuple[str, list]:
-    """argparse type: ``key=v1,v2,...``; each value a float, true/false or a name (integrator)."""
+    """argparse type: ``key=v1,v2,...``; each value a float, true/false or a name (integrator), or a
+    number with the unit ``key`` ends in (:func:`_value`; the name is checked by :func:`_sweep`)."""
     key, sep, values = text.partition("=")
     if not sep or not key.strip() or not values.strip():
         raise argparse.ArgumentTypeError(f"{text!r} is not of the form key=v1,v2,...")
-    return key.strip(), [parse_value(part) for part in _elements(text, values)]
+    key = key.strip()
+    return key, [_value(key, part) for part in _elements(text, values)]
 
 
 def _describe(row: dict, names: list[str]) -> str:
@@ -706,10 +880,11 @@ def _sweep(args) -> int:
     check_writable(args.output, "-o")
     params: dict[str, list] = {}
     for key, values in args.param:
+        _check_name("--param", key, RUN_NAMES)
         if key in params:
             raise ValueError(f"--param {key} is given twice; list all its values in one: {key}=v1,v2")
         params[key] = values
-    for key, value in (_overrides(args) | _step_overrides(args)).items():  # fixed: one value
+    for key, value in _with_flags(args, _step_overrides(args)).items():  # fixed: one value
         if key in params:
             raise ValueError(f"{key} is given both as --param and as --set")
         params[key] = [value]
@@ -720,7 +895,7 @@ def _sweep(args) -> int:
         output=args.output,
         workers=args.workers,
         cycles=args.cycles,
-        progress=not args.no_progress,
+        progress=not args.no_progress and sys.stderr.isatty(),  # a log file gets no bar
         design=_design(args),
     )
     print(
@@ -757,7 +932,11 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     )
     command.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
     command.add_argument(
-        "--frequencies", required=True, type=_frequency_list, help="gait frequencies in Hz, e.g. 0.1,0.5,1"
+        "--frequencies",
+        required=True,
+        type=_frequency_list,
+        metavar="HZ,HZ,...",
+        help="gait frequencies, bare numbers in Hz or with the unit: 0.1,0.5,1 or 0.1Hz,0.5Hz,1Hz",
     )
     command.add_argument(
         "--param",
@@ -779,7 +958,9 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     command.add_argument(
         "-o", "--output", required=True, help="output CSV file in an existing folder (PNG written next to it)"
     )
-    command.add_argument("--no-progress", action="store_true", help="no progress bar")
+    command.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (shown on a terminal's stderr otherwise)"
+    )
     _add_callback_for_workers(command)
     command.add_argument(
         "--allow-failures",
@@ -850,39 +1031,45 @@ def build_parser() -> argparse.ArgumentParser:
     mechanism = sub.add_parser(
         "mechanism",
         help="equilibria and force peaks of the bi-stable mechanism",
-        description="Stable and unstable states, force peaks and zero crossings of F_M for one shuttle bias.",
+        description="Stable and unstable states, force peaks and zero crossings of F_M for one shuttle bias, "
+        "of the calibrated design or your own (--design, --set).",
     )
+    _add_bias_argument(mechanism)
     mechanism.add_argument(
-        "--bias", type=_bias_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)"
-    )
-    mechanism.add_argument(
-        "--nominal", action="store_true", help="nominal 0.6 mm PETG links instead of the calibrated width"
+        "--nominal",
+        action="store_true",
+        help="nominal 0.6 mm PETG links instead of the calibrated width (not with --design or --set)",
     )
     mechanism.add_argument(
         "--inextensible",
         action="store_true",
-        help="inextensible links (the paper's model) instead of links with axial stiffness (the simulator's)",
+        help="inextensible links (the paper's model) instead of links with axial stiffness (the "
+        "simulator's; the design's assembly.axial_stretch, which --set axial_stretch=false sets too)",
     )
+    _add_design_arguments(mechanism, design_only=True)
     mechanism.set_defaults(run=_cmd_mechanism)
 
     bidea = sub.add_parser(
         "bidea",
         help="quasi-static Bi-DEA stroke and maximum force at one voltage",
         description="Step displacement of the Bi-DEA and of the I-DEA, and the maximum output force, "
-        "at a voltage.",
+        "at a voltage, of the calibrated design or your own (--design, --set).",
     )
+    _add_bias_argument(bidea)
     bidea.add_argument(
-        "--bias", type=_bias_millimetres, default=4e-3, help="shuttle bias h in mm (default 4)"
-    )
-    bidea.add_argument(
-        "--voltage", type=_kilovolts, default=4e3, help="Sector II step voltage in kV (default 4)"
+        "--voltage",
+        type=_kilovolts,
+        default=4e3,
+        metavar="KV",
+        help="Sector II step voltage, a bare number in kV or with a unit (4kV, 4000V) (default 4 kV)",
     )
     bidea.add_argument(
         "--bonded-state",
         choices=("a1", "a5"),
-        default="a5",
-        help="mechanism state in which the membrane was bonded (default a5, as the paper)",
+        help="mechanism state in which the membrane was bonded (default the design's, a5 as the paper; "
+        "--set bonded_state= sets it too)",
     )
+    _add_design_arguments(bidea, design_only=True)
     bidea.set_defaults(run=_cmd_bidea)
 
     crawl = sub.add_parser(
@@ -892,7 +1079,7 @@ def build_parser() -> argparse.ArgumentParser:
         "cycles with the first left out, mean shuttle stroke, crossed (gap) or slid_back (vertical).",
     )
     crawl.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
-    crawl.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
+    crawl.add_argument("--frequency", type=_hertz, required=True, metavar="HZ", help=FREQUENCY_HELP)
     crawl.add_argument(
         "--cycles",
         type=_cycles,
@@ -917,11 +1104,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     plot = sub.add_parser(
         "plot",
-        help="draw a trajectory file (crawl --trajectory) to a PNG",
-        description="Stacked panels against time: frame position, shuttle displacement, pad levels, "
-        "voltages (commanded and reached) and the forces on the shuttle, units on the axes.",
+        help="draw a trajectory file (crawl --trajectory) or a sweep CSV (sweep -o) to a PNG",
+        description="A trajectory: stacked panels against time (frame position, shuttle displacement, "
+        "pad levels, voltages commanded and reached, the forces on the shuttle), units on the axes. A "
+        "sweep CSV: speed against gait frequency, one line per combination of the swept parameters. "
+        "The title names the scenario, the gait frequency and the design (first 8 hex digits of its "
+        "digest) where the file records them. A file of another kind: one line and exit 2.",
     )
-    plot.add_argument("file", metavar="FILE", help="a trajectory file, .csv or .npz")
+    plot.add_argument(
+        "file", metavar="FILE", help="a trajectory (.csv or .npz of crawl --trajectory) or a sweep CSV"
+    )
     plot.add_argument(
         "-o", "--output", metavar="OUT.png", help="the PNG (default: FILE with .png, beside it)"
     )
@@ -935,9 +1127,12 @@ def build_parser() -> argparse.ArgumentParser:
         "exits 2; exits 3 if the robot falls or the run diverges.",
     )
     view.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="the scene")
-    view.add_argument("--frequency", type=float, required=True, help="gait frequency in Hz")
+    view.add_argument("--frequency", type=_hertz, required=True, metavar="HZ", help=FREQUENCY_HELP)
     view.add_argument(
-        "--seconds", type=float, help="stop the physics after this simulated time in s (default: never)"
+        "--seconds",
+        type=_seconds,
+        metavar="SECONDS",
+        help="stop the physics after this simulated time, in s or with a unit (500ms) (default: never)",
     )
     _add_run_arguments(view)
     _add_design_arguments(view)
@@ -989,7 +1184,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --intervals: each finished sample is appended here and reused by a rerun with the "
         "same inputs (default intervals.jsonl)",
     )
-    _add_design_arguments(validate, set_help=DESIGN_SET_HELP)
+    _add_design_arguments(validate, design_only=True)
     validate.set_defaults(run=_cmd_validate)
 
     design = sub.add_parser(
@@ -1001,7 +1196,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     design.add_argument("--show", action="store_true", help="print the TOML (the default without -o)")
     design.add_argument("-o", "--output", metavar="FILE.toml", help="write the TOML to this file")
-    _add_design_arguments(design, set_help=DESIGN_SET_HELP)
+    _add_design_arguments(design, design_only=True)
     design.set_defaults(run=_cmd_design)
 
     calibrate = sub.add_parser(

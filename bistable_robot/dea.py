@@ -77,7 +77,7 @@ class DEAGeometry:
     )
 
     def __post_init__(self):
-        require_positive("frame_length_m", self.frame_length_m)
+        require_in_range("frame_length_m", self.frame_length_m, 0.0, 0.5, low_inclusive=False)
         require_in_range(
             "shuttle_length_m",
             self.shuttle_length_m,
@@ -86,7 +86,10 @@ class DEAGeometry:
             low_inclusive=False,
             high_inclusive=False,
         )
-        require_positive("electrode_width_m", self.electrode_width_m)
+        # An electrode no wider than the frame it is spanned on.
+        require_in_range(
+            "electrode_width_m", self.electrode_width_m, 0.0, self.frame_length_m, low_inclusive=False
+        )
         gap = 0.5 * (self.frame_length_m - self.shuttle_length_m)
         require_in_range(
             "bonded_offset_m", self.bonded_offset_m, -gap, gap, low_inclusive=False, high_inclusive=False

@@ -28,17 +28,17 @@ Defaults are the priors (paper or literature, see each field's ``source`` metada
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import functools
 import hashlib
 import math
 import tomllib
 import typing
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bistable_robot._checks import require_bool, require_in_range, require_positive
+from bistable_robot._checks import require_bool, require_in_range, unknown_name_error
 from bistable_robot.bidea import BiDEA
 from bistable_robot.dea import DEAGeometry
 from bistable_robot.drive import Drive
@@ -139,7 +139,7 @@ class Bodies:
     shuttle_mass_kg: float = field(default=8.0e-5, metadata=source("PETG volume, 1.27 g/cm3"))
 
     def __post_init__(self):
-        require_positive("robot_mass_kg", self.robot_mass_kg)
+        require_in_range("robot_mass_kg", self.robot_mass_kg, 0.0, 0.1, low_inclusive=False)  # 100 g
         require_in_range(
             "shuttle_mass_kg", self.shuttle_mass_kg, 0.0, self.robot_mass_kg, low_inclusive=False
         )
@@ -168,7 +168,7 @@ class Scene:
     gap_height_m: float = field(default=4e-3, metadata=source("paper, Sec. IV-B (4 mm gap)"))
 
     def __post_init__(self):
-        require_positive("payload_mass_kg", self.payload_mass_kg)
+        require_in_range("payload_mass_kg", self.payload_mass_kg, 0.0, 0.1, low_inclusive=False)
         require_in_range("gap_height_m", self.gap_height_m, 1.3e-3, 0.1)
 
 
@@ -229,6 +229,15 @@ class RobotDesign:
             lookup_interpolation=lookup_interpolation,
         )
 
+    @property
+    def max_sector_voltage_v(self) -> float:
+        """The highest voltage (V) a DEA sector may be driven to: the drive's rated output or
+        the membrane's breakdown at rest (breakdown field times pre-stretched thickness),
+        whichever is lower. Stretched further in a run, a sector thins and may break down
+        below it: the simulator stops there with an error."""
+        breakdown = self.membrane.breakdown_field_v_per_m * self.membrane.prestretched_thickness_m
+        return min(self.drive.max_output_voltage_v, breakdown)
+
     # --- names ------------------------------------------------------------------------------
 
     @classmethod
@@ -251,11 +260,8 @@ class RobotDesign:
             return matches[0]
         if matches:
             raise ValueError(f"design field {name!r} is ambiguous: one of {matches}")
-        near = difflib.get_close_matches(name, [*paths, *(p.rsplit(".", 1)[1] for p in paths)], n=1)
-        hint = f" (did you mean {near[0]!r}?)" if near else ""
-        raise ValueError(
-            f"design field {name!r} is unknown{hint}; the fields: `bistable-robot design --show`"
-        )
+        error = unknown_name_error("design field", name, [*paths, *(p.rsplit(".", 1)[1] for p in paths)])
+        raise ValueError(f"{error}; all: `bistable-robot design --show`")
 
     def get(self, name: str):
         """The value of the leaf ``name`` (a dotted path or a unique leaf name)."""
@@ -385,10 +391,24 @@ def load_design(path, *, base: RobotDesign | None = None) -> RobotDesign:
         raise ValueError(f"--design {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
         raise ValueError(f"--design {str(path)!r} is not a TOML design file: {error}") from None
+    mechanism = tables.get("mechanism", {})
+    # Files written before the drawn width held the effective width there: say how it is read.
+    drawn_alone = (
+        isinstance(mechanism, Mapping) and "link_width_m" in mechanism and "kerf_loss_m" not in mechanism
+    )
     try:
-        return RobotDesign.from_dict(tables, base=calibrated_design() if base is None else base)
+        design = RobotDesign.from_dict(tables, base=calibrated_design() if base is None else base)
     except ValueError as error:
-        raise ValueError(f"--design {str(path)!r}: {error}") from None
+        old = " (a file that gave the effective width needs kerf_loss_m = 0)" if drawn_alone else ""
+        raise ValueError(f"--design {str(path)!r}: {error}{old}") from None
+    if drawn_alone:
+        warnings.warn(
+            f"--design {str(path)!r} sets mechanism.link_width_m but not mechanism.kerf_loss_m: it is "
+            f"read as the drawn width, the links bending with it less the base's "
+            f"{design.mechanism.kerf_loss_m:g} m; a file that gave the effective width needs kerf_loss_m = 0",
+            stacklevel=2,
+        )
+    return design
 
 
 def calibrated_design() -> RobotDesign:

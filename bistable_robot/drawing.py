@@ -169,6 +169,17 @@ def sector_triangles(links: np.ndarray, u_m: float, shuttle_half_m: float, frame
     return sectors[0], sectors[1]
 
 
+def sector_label_points(u_m: float, shuttle_half_m: float, frame_half_m: float) -> np.ndarray:
+    """Where the names "I" and "II" go (m, frame body), shape (2, 2): mid-way along x between the
+    shuttle's edge and the frame in each sector (:func:`sector_triangles`), and 0.6 of the way
+    from the crawl axis to the frame's +y side, clear of the three pads on the axis (12.5 mm in
+    radius on the calibrated design)."""
+    x_i = 0.5 * (u_m + shuttle_half_m + frame_half_m)
+    x_ii = 0.5 * (u_m - shuttle_half_m - frame_half_m)
+    y = 0.6 * frame_half_m
+    return np.array([[x_i, y], [x_ii, y]])
+
+
 def ruler_ticks(start_m: float, stop_m: float) -> list[tuple[float, int]]:
     """Millimetre ticks over ``[start_m, stop_m]``: ``(x, rank)`` with rank 0 every mm, 1 every
     5 mm and 2 every 10 mm (for longer ticks)."""

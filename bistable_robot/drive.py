@@ -47,7 +47,12 @@ class Drive:
             its command falls (Ohm); the fall time is ``R C`` of the load.
         sector_capacitance_f: Capacitance of one DEA sector (F): ``eps_r eps_0 A / t`` of a
             50 mm x 21 mm electrode on the 49.4 um pre-stretched film.
-        pad_capacitance_f: Capacitance of one pad's interdigitated electrode and its leads (F).
+        max_output_voltage_v: The converter's rated output (V): the highest voltage a sector
+            can be driven to (the membrane's breakdown may come first:
+            :attr:`~bistable_robot.design.RobotDesign.max_sector_voltage_v`).
+        pad_capacitance_f: Capacitance of one pad's interdigitated electrode and its leads (F)
+            for a pad of the pads' reference diameter (the paper's 25 mm): a pad's capacitance
+            scales with its electrode area (:meth:`pad_capacitance_for`), as its force does.
     """
 
     current_limit_a: float = field(
@@ -63,6 +68,9 @@ class Drive:
     sector_capacitance_f: float = field(
         default=0.90e-9, metadata=_source("eps A / t of one 50 x 21 mm sector at 4.5 x 4.5 (FIELD_NOTES)")
     )
+    max_output_voltage_v: float = field(
+        default=10e3, metadata=_source("paper, Sec. IV-A: XP-Power Q101-5, a 10 kV module")
+    )
     pad_capacitance_f: float = field(
         default=50e-12,
         metadata=_source("estimate: a few pF of IDE fringe field on a 25 mm pad, plus its HV leads"),
@@ -75,16 +83,22 @@ class Drive:
         require_in_range("bleed_resistance_ohm", self.bleed_resistance_ohm, 0.0, 1e13, low_inclusive=False)
         require_in_range("sector_capacitance_f", self.sector_capacitance_f, 0.0, 1e-6, low_inclusive=False)
         require_in_range("pad_capacitance_f", self.pad_capacitance_f, 0.0, 1e-6, low_inclusive=False)
+        # Up to 30 kV: past any miniature module; a value typed in kV gets the hint.
+        require_in_range("max_output_voltage_v", self.max_output_voltage_v, 100.0, 30e3)
 
     @property
     def sector_fall_time_s(self) -> float:
         """Bleed time constant ``R C`` of a sector (s)."""
         return self.bleed_resistance_ohm * self.sector_capacitance_f
 
-    @property
-    def pad_fall_time_s(self) -> float:
-        """Bleed time constant ``R C`` of a pad (s)."""
-        return self.bleed_resistance_ohm * self.pad_capacitance_f
+    def pad_capacitance_for(self, area_ratio: float) -> float:
+        """Capacitance (F) of a pad ``area_ratio`` times the reference pad's area
+        (:attr:`~bistable_robot.pad.PadParams.area_ratio`)."""
+        return self.pad_capacitance_f * area_ratio
+
+    def pad_fall_time_s(self, area_ratio: float = 1.0) -> float:
+        """Bleed time constant ``R C`` (s) of a pad ``area_ratio`` times the reference's area."""
+        return self.bleed_resistance_ohm * self.pad_capacitance_for(area_ratio)
 
     def sector_rise_time_s(self, voltage_v: float) -> float:
         """Time (s) to charge a sector from 0 to ``voltage_v`` (V) at the current limit."""

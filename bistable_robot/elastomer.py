@@ -78,6 +78,10 @@ _TAIL = (
 )
 
 
+MIN_MODULUS_PA, MAX_MODULUS_PA = 100.0, 10e6
+"""Range of every spring modulus (Pa): soft elastomers, from gels to stiff rubbers."""
+
+
 @dataclass(frozen=True)
 class Elastomer:
     """Material parameters of the pre-stretched VHB 4910 membrane.
@@ -138,24 +142,29 @@ class Elastomer:
     )
 
     def __post_init__(self):
-        require_positive("shear_modulus_a_pa", self.shear_modulus_a_pa)
-        require_positive("locking_a", self.locking_a)
+        # Physical ranges, wide enough for any soft elastomer (a value typed in kPa, MV/m or
+        # mm gets the unit hint): moduli 100 Pa-10 MPa, times 10 us-1 day, fields to 2 GV/m.
+        require_in_range("shear_modulus_a_pa", self.shear_modulus_a_pa, MIN_MODULUS_PA, MAX_MODULUS_PA)
+        require_positive("locking_a", self.locking_a)  # J to infinity: neo-Hookean, still physical
         if type(self.branch_count) is not int or not 1 <= self.branch_count <= MAX_BRANCHES:
             raise ValueError(
                 f"branch_count={self.branch_count!r} must be an integer from 1 to {MAX_BRANCHES} "
                 "(the Maxwell branches used)"
             )
         for k in range(1, MAX_BRANCHES + 1):
-            require_positive(f"branch_{k}_modulus_pa", getattr(self, f"branch_{k}_modulus_pa"))
-            require_positive(f"branch_{k}_time_s", getattr(self, f"branch_{k}_time_s"))
+            modulus = getattr(self, f"branch_{k}_modulus_pa")
+            require_in_range(f"branch_{k}_modulus_pa", modulus, MIN_MODULUS_PA, MAX_MODULUS_PA)
+            require_in_range(f"branch_{k}_time_s", getattr(self, f"branch_{k}_time_s"), 1e-5, 1e5)
         require_positive("locking_b", self.locking_b)
-        require_in_range("relative_permittivity", self.relative_permittivity, 1.0, math.inf)
-        require_positive("unstretched_thickness_m", self.unstretched_thickness_m)
-        require_positive("breakdown_field_v_per_m", self.breakdown_field_v_per_m)
+        require_in_range("relative_permittivity", self.relative_permittivity, 1.0, 100.0)
+        require_in_range(
+            "unstretched_thickness_m", self.unstretched_thickness_m, 0.0, 10e-3, low_inclusive=False
+        )
+        require_in_range("breakdown_field_v_per_m", self.breakdown_field_v_per_m, 1e6, 2e9)
         # The pre-stretched state must lie inside network A's locking limit, else the
         # frame would hold an infinite stress. The bound quoted in the message neglects
         # the lam^-4 term of I1 (0.002 at the paper's 4.5), so it is "about".
-        require_in_range("prestretch", self.prestretch, 1.0, math.inf)
+        require_in_range("prestretch", self.prestretch, 1.0, 10.0)
         lam = self.prestretch
         if 2.0 * lam**2 + lam**-4 - 3.0 >= self.locking_a:
             lam_lock = math.sqrt((self.locking_a + 3.0) / 2.0)

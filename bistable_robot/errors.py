@@ -34,3 +34,9 @@ class SimulationError(RuntimeError):
 class NoDisplayError(RuntimeError):
     """A window was asked for (MuJoCo's viewer, ``render_mode="human"``) where none can open: no
     display, or an offscreen ``MUJOCO_GL`` (osmesa, egl). The message, one line, says which."""
+
+
+class NoSwitchWarning(UserWarning):
+    """A crawl whose shuttle did not snap through the links' unstable state and back in every
+    cycle: the mechanism is too stiff (or the drive too weak) for the bistable gait, and its
+    speed is not the bistable robot's. The run's summary says ``switched=False``."""

@@ -32,9 +32,10 @@ from typing import NamedTuple
 from bistable_robot._checks import require_bool, require_in_range, require_non_negative
 from bistable_robot.pad import PadParams
 
-MAX_ACTUATOR_VOLTAGE_V = 4000.0
-"""Highest sector voltage (V): the paper's drive level, and the simulator's control 1. The
-calibrated I-DEA pulls in at 5.5 kV (``dea.pull_in_voltage``); the paper never went past 4 kV."""
+PAPER_ACTUATOR_VOLTAGE_V = 4000.0
+"""The paper's sector voltage (V): the gait's default and the simulator's control 1. A design's
+highest is :attr:`~bistable_robot.design.RobotDesign.max_sector_voltage_v` (its drive's rating,
+its membrane's breakdown), checked where a run is set up (``scenes.run_inputs``)."""
 
 
 EDGE_TOLERANCE = 1e-9
@@ -63,6 +64,7 @@ class Gait:
     Attributes:
         frequency_hz: Cycle frequency (Hz); the paper sweeps 0.1-2 Hz.
         actuator_voltage_v: ``V_A^High`` (V); 4 kV, the voltage of the paper's actuator tests.
+            Up to the design's :attr:`~bistable_robot.design.RobotDesign.max_sector_voltage_v`.
         pad_voltage_v: ``V_P^High`` (V); 2.5 kV, the highest voltage of the pad tests (Fig. 8).
         phase_split: Fraction of the cycle spent in the first step (0.5 in the paper).
         reverse: Walk backward (the pads' roles swapped).
@@ -75,7 +77,7 @@ class Gait:
     """
 
     frequency_hz: float
-    actuator_voltage_v: float = 4000.0
+    actuator_voltage_v: float = PAPER_ACTUATOR_VOLTAGE_V
     pad_voltage_v: float = 2500.0
     phase_split: float = 0.5
     reverse: bool = False
@@ -84,7 +86,7 @@ class Gait:
     def __post_init__(self):
         require_in_range("frequency_hz", self.frequency_hz, 0.0, 1000.0, low_inclusive=False)
         object.__setattr__(self, "reverse", require_bool("reverse", self.reverse))
-        require_in_range("actuator_voltage_v", self.actuator_voltage_v, 0.0, MAX_ACTUATOR_VOLTAGE_V)
+        require_non_negative("actuator_voltage_v", self.actuator_voltage_v)  # the design sets the top
         require_in_range("pad_voltage_v", self.pad_voltage_v, 0.0, PadParams.max_voltage_v)
         require_in_range("phase_split", self.phase_split, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
         shorter_step_s = min(self.phase_split, 1.0 - self.phase_split) * self.period_s

@@ -61,6 +61,8 @@ MAX_STEP_OVER_H = 0.05
 SMALL_OVER_H = {False: 1e-12, True: 1e-6}
 #: Largest bow of the frame at the links (``frame_inward_m``), as a fraction of the span.
 MAX_FRAME_INWARD_OVER_SPAN = 0.015
+#: Largest width the cut may take from a link (m).
+MAX_KERF_LOSS_M = 0.5e-3
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,7 @@ class MechanismParams:
 
     Attributes:
         bias_m: Shuttle bias h along the motion axis, m (paper: 4e-3 and 4.5e-3).
-        link_width_m: In-plane link width w (bending is in-plane), m.
+        link_width_m: In-plane link width as drawn and cut, m (what a cut file draws).
         sheet_thickness_m: PETG sheet thickness t, m.
         youngs_modulus_pa: Young's modulus E, Pa (PETG datasheets: 1.8e9-2.1e9).
         link_span_m: Span of a link across the motion axis, m.
@@ -78,6 +80,13 @@ class MechanismParams:
             pre-stress (:mod:`bistable_robot.frame` estimates it from a rail width). The link
             keeps its as-cut length and clamp angles, so at ``d = 0`` it is compressed, not
             straight. 0 is a rigid frame. Needs links with axial stretch.
+        kerf_loss_m: Width the links lose between drawing and part, m: the laser's kerf and
+            every other cut effect that softens them (a tapered section, a lower modulus at
+            the cut edge). The width that bends and stretches is
+            :attr:`effective_link_width_m` = drawn - loss. A constant loss, not a ratio,
+            because a laser takes the same kerf from any drawn width; so a drawn width at or
+            below the loss leaves no link and is refused. Default 0 (the drawn width bends);
+            the calibration fits it to the Bi-DEA stroke.
     """
 
     bias_m: float = field(metadata={"source": "paper, Sec. II-A: h = 4 or 4.5 mm"})
@@ -96,6 +105,13 @@ class MechanismParams:
             "docs/frame_compliance.md; the paper gives no rail width)"
         },
     )
+    kerf_loss_m: float = field(
+        default=0.0,
+        metadata={
+            "source": "modelling choice: no loss until calibrated (a CO2 laser's kerf in 1 mm PETG is "
+            "about 0.2 mm, plus or minus 0.13 mm)"
+        },
+    )
 
     def __post_init__(self):
         span = require_in_range("link_span_m", self.link_span_m, 0.0, 1.0, low_inclusive=False)
@@ -103,6 +119,13 @@ class MechanismParams:
         require_in_range("bias_m", self.bias_m, 0.0, span, low_inclusive=False, high_inclusive=False)
         # Slender links only: Euler-Bernoulli bending needs width << length.
         require_in_range("link_width_m", self.link_width_m, 0.0, 0.1 * span, low_inclusive=False)
+        # Up to 0.5 mm: more than any laser's kerf plus its tolerance in 1 mm sheet.
+        require_in_range("kerf_loss_m", self.kerf_loss_m, 0.0, MAX_KERF_LOSS_M)
+        if self.kerf_loss_m >= self.link_width_m:
+            raise ValueError(
+                f"mechanism.link_width_m={self.link_width_m!r} m leaves no link after the cut's "
+                f"mechanism.kerf_loss_m={self.kerf_loss_m!r} m: the drawn width must exceed the loss"
+            )
         require_in_range("sheet_thickness_m", self.sheet_thickness_m, 0.0, span, low_inclusive=False)
         require_in_range("youngs_modulus_pa", self.youngs_modulus_pa, 1e6, 1e12)
         # Inward only (the pre-stress pulls the rails in). Up to 1.5 % of the span (315 um of
@@ -145,9 +168,14 @@ class MechanismParams:
         return math.atan2(self.bias_m, self.link_span_m)
 
     @property
+    def effective_link_width_m(self) -> float:
+        """The width that bends and stretches, ``w`` = drawn width - kerf loss, m."""
+        return self.link_width_m - self.kerf_loss_m
+
+    @property
     def second_moment_m4(self) -> float:
-        """In-plane second moment of area ``I = t w**3/12``, m**4."""
-        return self.sheet_thickness_m * self.link_width_m**3 / 12.0
+        """In-plane second moment of area ``I = t w**3/12`` of the effective width, m**4."""
+        return self.sheet_thickness_m * self.effective_link_width_m**3 / 12.0
 
     @property
     def bending_stiffness_n_m2(self) -> float:
@@ -156,8 +184,8 @@ class MechanismParams:
 
     @property
     def axial_stiffness_n(self) -> float:
-        """``EA`` with ``A = w t``, N."""
-        return self.youngs_modulus_pa * self.link_width_m * self.sheet_thickness_m
+        """``EA`` with ``A = w t`` of the effective width, N."""
+        return self.youngs_modulus_pa * self.effective_link_width_m * self.sheet_thickness_m
 
     @property
     def axial_compliance(self) -> float:
@@ -447,7 +475,7 @@ def mechanism_force(
     Args:
         displacement: Shuttle displacement from a1 toward a5, m (scalar or array).
         bias: Shuttle bias h, m.
-        link_width: In-plane link width, m.
+        link_width: In-plane link width, m (no kerf loss is taken: the width that bends).
         sheet_thickness: Sheet thickness, m.
         youngs_modulus: Young's modulus, Pa.
         link_span: Link span across the motion axis, m.

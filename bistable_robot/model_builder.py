@@ -34,6 +34,7 @@ import mujoco
 
 from bistable_robot import dea, mjcb
 from bistable_robot.design import RobotDesign
+from bistable_robot.gait import PAPER_ACTUATOR_VOLTAGE_V
 from bistable_robot.scenes import INTEGRATORS, SimSettings
 
 PADS = ("front", "middle", "rear")
@@ -101,6 +102,9 @@ def build_model(
     shuttle = spec.actuator("shuttle")
     if shuttle.dyntype == mujoco.mjtDyn.mjDYN_USER:  # robot.xml: two voltages, 4 per branch
         shuttle.actdim = SECTOR_VOLTAGE_STATES + dea.state_size(design.membrane)
+        # ctrl is a sector's command over the paper's 4 kV, up to what this design takes.
+        top = design.max_sector_voltage_v / PAPER_ACTUATOR_VOLTAGE_V
+        shuttle.ctrlrange = spec.actuator("sector_i").ctrlrange = [0.0, top]
     spec.nuserdata = USERDATA
     if law_size:
         spec.add_numeric(name=LAW_NUMERIC, data=[0.0] * law_size, size=law_size)
@@ -132,7 +136,7 @@ def _set_pads(spec: mujoco.MjSpec, design: RobotDesign) -> None:
         spec.geom(f"pad_{name}_geom").size = [half_square, half_square, half_thickness]
         spec.geom(f"pad_{name}_visual").size = [radius, half_thickness, 0.0]
         actuator = spec.actuator(f"pad_{name}_adhesion")
-        actuator.gainprm[0] = pads.ea_force_at_reference_n
+        actuator.gainprm[0] = pads.ea_force_n  # the pad's own area's
         if actuator.actdim == 2:  # robot.xml: ctrl the voltage commanded, act (voltage, level)
             voltage_max = pads.max_voltage_v / pads.reference_voltage_v
             actuator.ctrlrange = [0.0, voltage_max]

@@ -3,8 +3,12 @@
 The pad is an interdigitated electrode on polyimide (paper Fig. 1c, 7). Its charge pulls it
 onto the substrate with a normal force ``F_EA``; the substrate then resists sliding up to a
 tangential capacity ``mu * (N + F_EA)`` (Coulomb friction on the total normal load). Following
-the ideal parallel-plate picture, ``F_EA`` grows as ``V**2`` (``voltage_exponent`` lets a user
-try the exponents measured on other pads).
+the ideal parallel-plate picture, ``F_EA`` is a Maxwell pressure over the electrode: it grows as
+``V**2`` (``voltage_exponent`` lets a user try the exponents measured on other pads) and in
+proportion to the pad's area, ``F_EA = F_ref (A / A_ref) (V / V_ref)**n`` with ``F_ref``
+measured on a pad of area ``A_ref`` (the paper's 25 mm pad, Fig. 8; reviews of electroadhesion
+compare pads by this shear pressure, e.g. Rauf and Follmer, arXiv:2412.16803). The pad's
+capacitance scales with its area the same way (:mod:`bistable_robot.drive`).
 
 Residual charge makes the pad slow to let go: the force follows the steady value of the pad's
 *own* voltage (which the drive charges and bleeds, :mod:`bistable_robot.drive`) with a
@@ -57,8 +61,12 @@ class PadParams:
     Attributes:
         diameter_m: pad diameter (paper: 25 mm).
         thickness_m: pad thickness, polyimide plus silver IDE (paper: 0.028 mm).
-        ea_force_at_reference_n: steady EA normal force at ``reference_voltage_v`` (N).
-            Placeholder default; the calibrated value is in ``data/calibration.json``.
+        ea_force_at_reference_n: steady EA normal force at ``reference_voltage_v`` (N) of a
+            pad of ``reference_diameter_m``; a pad of another size holds in proportion to its
+            area (:attr:`ea_force_n`). Placeholder default; the calibrated value is in
+            ``data/calibration.json``.
+        reference_diameter_m: diameter of the pad ``ea_force_at_reference_n`` (and the drive's
+            ``pad_capacitance_f``) hold for: the paper's measured pad, 25 mm.
         reference_voltage_v: voltage at which ``ea_force_at_reference_n`` holds (paper: 2.5 kV).
         voltage_exponent: exponent n of ``F_EA ~ V**n`` (2 for the ideal capacitor).
         engage_time_s: time constant while the force rises. Default 63 ms, the geometric mean
@@ -75,6 +83,9 @@ class PadParams:
     thickness_m: float = field(default=0.028e-3, metadata={"source": "paper, Sec. II-A: 0.028 mm"})
     ea_force_at_reference_n: float = field(default=1.2, metadata={"source": "placeholder"})
     reference_voltage_v: float = field(default=2500.0, metadata={"source": "paper, Fig. 8: 2.5 kV"})
+    reference_diameter_m: float = field(
+        default=25e-3, metadata={"source": "paper, Fig. 8: the 25 mm pad the force was measured on"}
+    )
     voltage_exponent: float = field(default=2.0, metadata={"source": "ideal capacitor: F ~ V^2"})
     engage_time_s: float = field(
         default=0.063, metadata={"source": "literature prior: geometric mean of 10-400 ms"}
@@ -89,17 +100,32 @@ class PadParams:
     def __post_init__(self):
         require_in_range("diameter_m", self.diameter_m, 0.0, 0.2, low_inclusive=False)
         require_in_range("thickness_m", self.thickness_m, 0.0, 1e-3, low_inclusive=False)
-        require_positive("ea_force_at_reference_n", self.ea_force_at_reference_n)
-        require_positive("reference_voltage_v", self.reference_voltage_v)
+        # Up to 50 N: about 100 kPa of shear on the 25 mm pad, past any electroadhesive pad's.
+        require_in_range(
+            "ea_force_at_reference_n", self.ea_force_at_reference_n, 0.0, 50.0, low_inclusive=False
+        )
+        require_in_range("reference_voltage_v", self.reference_voltage_v, 100.0, 20e3)
+        require_in_range("reference_diameter_m", self.reference_diameter_m, 0.0, 0.2, low_inclusive=False)
         require_in_range("voltage_exponent", self.voltage_exponent, 0.5, 4.0)
         require_in_range("engage_time_s", self.engage_time_s, 0.0, 60.0, low_inclusive=False)
         require_in_range("release_time_s", self.release_time_s, 0.0, 60.0, low_inclusive=False)
-        require_positive("max_voltage_v", self.max_voltage_v)
+        require_in_range("max_voltage_v", self.max_voltage_v, 100.0, 20e3)
 
     @property
     def area_m2(self) -> float:
         """Pad area (m^2)."""
         return math.pi * self.diameter_m**2 / 4.0
+
+    @property
+    def area_ratio(self) -> float:
+        """The pad's area over the reference pad's, ``(D / D_ref)**2`` (-)."""
+        return (self.diameter_m / self.reference_diameter_m) ** 2
+
+    @property
+    def ea_force_n(self) -> float:
+        """This pad's steady EA normal force at ``reference_voltage_v`` (N): the reference
+        pad's, scaled by the area."""
+        return self.ea_force_at_reference_n * self.area_ratio
 
     @property
     def mass_kg(self) -> float:
@@ -123,7 +149,7 @@ def steady_adhesion_level(voltage_v, pad: PadParams = PadParams()):
 
 def ea_normal_force(voltage_v, pad: PadParams = PadParams()):
     """Steady electroadhesive normal force (N) at ``voltage_v`` (V)."""
-    return pad.ea_force_at_reference_n * steady_adhesion_level(voltage_v, pad)
+    return pad.ea_force_n * steady_adhesion_level(voltage_v, pad)
 
 
 def tangential_capacity(voltage_v, surface: Substrate, pad: PadParams = PadParams(), normal_load_n=0.0):

@@ -12,11 +12,20 @@ import hashlib
 from pathlib import Path
 
 PRESENTATION = frozenset(
-    {"cli.py", "drawing.py", "gl_backend.py", "render.py", "sweep_plot.py", "trajectory.py", "viewer.py"}
+    {
+        "cli.py",
+        "drawing.py",
+        "gl_backend.py",
+        "render.py",
+        "sweep_plot.py",
+        "trajectory.py",
+        "units.py",
+        "viewer.py",
+    }
 )
 """Modules that only show or write out results (videos and their geometry, the GL backend, the
-viewer, plots, trajectory files, the CLI): left out of :func:`package_digest`, so that editing
-them keeps the stored cases."""
+viewer, plots, trajectory files, the CLI and its unit parser): left out of
+:func:`package_digest`, so that editing them keeps the stored cases."""
 
 
 @functools.lru_cache(maxsize=1)

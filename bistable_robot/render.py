@@ -4,7 +4,10 @@ Each frame is MuJoCo's view of the model plus what the model has no geometry for
 the ``mjvScene`` from Python (:class:`FrameRenderer`, shapes from :mod:`bistable_robot.drawing`):
 the links bent as the elastica solution at the shuttle's displacement, the membrane's sectors
 coloured by their voltage, the pads by adhesion level, a millimetre ruler and the front edge's
-trail; optionally time traces under it (:class:`Panel`). Nothing is written into the model.
+trail; over it the ruler's numbers in mm, the sectors' names I and II, a colour key and the
+state as text; optionally time traces under it (:class:`Panel`). Nothing is written into the
+model. The camera is oblique or, ``top``, orthographic and square-on to the substrate
+(:data:`CAMERAS`, :func:`default_camera`).
 
 MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (FIELD_NOTES 3.10), so
 :func:`choose_gl_backend` must run before anything imports ``mujoco`` (which
@@ -105,16 +108,27 @@ def _require_size(name: str, value) -> int:
 # --- overlay --------------------------------------------------------------------------------
 
 
-def _font(size_px: int):
-    """matplotlib's DejaVu Sans Mono at ``size_px`` (monospace, so numbers do not jitter)."""
+def _font(size_px: int, name: str = "DejaVuSansMono.ttf"):
+    """A font of matplotlib's at ``size_px``: by default DejaVu Sans Mono (monospace, so numbers
+    do not jitter)."""
     import matplotlib
     from PIL import ImageFont
 
-    path = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSansMono.ttf"
+    path = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / name
     try:
         return ImageFont.truetype(str(path), size_px)
     except OSError:
         return ImageFont.load_default(size_px)
+
+
+def _text_box(lines: list[str], font) -> tuple[int, int]:
+    """Width and height (px) of the dark box :func:`_draw_text` puts ``lines`` in."""
+    from PIL import Image, ImageDraw
+
+    margin = max(2, font.size // 4)
+    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    _, _, right, bottom = draw.multiline_textbbox((margin, margin), "\n".join(lines), font=font, spacing=1)
+    return right + margin, bottom + margin
 
 
 def _draw_text(frame: np.ndarray, lines: list[str], font) -> np.ndarray:
@@ -123,52 +137,58 @@ def _draw_text(frame: np.ndarray, lines: list[str], font) -> np.ndarray:
 
     image = Image.fromarray(frame)
     draw = ImageDraw.Draw(image)
-    text = "\n".join(lines)
     margin = max(2, font.size // 4)
-    _, _, right, bottom = draw.multiline_textbbox((margin, margin), text, font=font, spacing=1)
-    draw.rectangle((0, 0, right + margin, bottom + margin), fill=(0, 0, 0))
-    draw.multiline_text((margin, margin), text, font=font, fill=(255, 255, 255), spacing=1)
+    draw.rectangle((0, 0, *_text_box(lines, font)), fill=(0, 0, 0))
+    draw.multiline_text((margin, margin), "\n".join(lines), font=font, fill=(255, 255, 255), spacing=1)
     return np.asarray(image)
 
 
-def _frame_lines(
-    time_s: float,
-    phase: float,
-    travelled_m: float,
-    sector_voltages_v,
-    commanded: tuple[bool, bool, bool],
-    levels,
-    vertical: bool,
-) -> list[str]:
-    """The overlay: time (s), gait phase (-), distance travelled (mm, along +x: up the wall in the
-    vertical scenes), the sectors' voltages (kV), and per pad its command (on/off) and adhesion
-    level (the pads' colours show the level too)."""
-    way = "climbed" if vertical else "travelled"
-    lines = [
-        f"t {time_s:6.2f} s  phase {phase:4.2f}",
-        f"{way} {travelled_m * 1e3:+6.1f} mm",
-        f"sector I {sector_voltages_v[0] / 1e3:3.1f} kV  II {sector_voltages_v[1] / 1e3:3.1f} kV",
-    ]
-    pads = "  ".join(
-        f"{name} {'ON ' if on else 'off'} {level:4.2f}"
-        for name, on, level in zip(("F", "M", "R"), commanded, levels, strict=True)
-    )
-    lines.append(f"pads {pads}")
-    if vertical:
-        lines.append("gravity: down the picture")
-    return lines
+def _inside(box, width: int, height: int, margin: int = 1) -> bool:
+    """Whether the pixel box ``(left, top, right, bottom)`` lies inside a ``width`` x ``height`` image."""
+    left, top, right, bottom = box
+    return left >= margin and top >= margin and right <= width - margin and bottom <= height - margin
+
+
+def _overlap(a, b) -> bool:
+    """Whether the pixel boxes ``a`` and ``b`` (left, top, right, bottom) overlap."""
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _grown(box, margin: float):
+    """The pixel box ``box`` grown by ``margin`` on every side."""
+    return box[0] - margin, box[1] - margin, box[2] + margin, box[3] + margin
+
+
+def _shift_inside(box, width: int, height: int, margin: int = 2) -> tuple[float, float]:
+    """The least ``(dx, dy)`` (px) that moves ``box`` inside the image (one too big keeps its
+    left or top edge in)."""
+    left, top, right, bottom = box
+    dx = max(min(width - margin - right, 0), margin - left)
+    dy = max(min(height - margin - bottom, 0), margin - top)
+    return dx, dy
 
 
 # --- the 3-D view ---------------------------------------------------------------------------
 
-CAMERAS = ("fixed", "follow")
+CAMERAS = ("fixed", "follow", "top")
 """Cameras placed from Python (any camera of the scene may be named as well). ``fixed`` frames the
 robot at its start and the travel expected (one shuttle stroke ``a5 - a1`` per gait cycle, an
 upper bound) and never moves, so the progress shows against the ruler; ``follow`` keeps the
-frame centred. Both look from in front (-y), 50 deg down, +x to the right; in the vertical scenes
-from in front of the wall (30 deg off its normal) with +x, the climb, up the picture and gravity
-down; in the gap scene from the side, 30 deg down, with the ceiling's near half cut away."""
-DEFAULT_CAMERA = "fixed"
+frame centred. Both are oblique: from in front (-y), 50 deg down, +x to the right; in the
+vertical scenes from in front of the wall (30 deg off its normal) with +x, the climb, up the
+picture and gravity down; in the gap scene from the side, 35 deg down, with the ceiling's near
+half cut away; both fitted between the text's rows and the key's. ``top`` frames what ``fixed``
+does, orthographic and square-on to the substrate: straight down on the floor (+x to the right),
+straight at the wall in the vertical scenes (+x up), so the frame is a rectangle and every
+millimetre is as long as the ruler's, with room left for the text above and the key below."""
+
+
+def default_camera(scenario: str) -> str:
+    """The camera a video of ``scenario`` reads best from: ``fixed`` (oblique) in the gap scenes,
+    whose point, the ceiling's height over the robot, a view from above cannot show; ``top``
+    elsewhere (a plan to scale on the floor, the wall seen from the front in the climbing scenes)."""
+    return "fixed" if scenario.startswith("gap") else "top"
+
 
 RULER_Y_M = -0.031
 """y (m, world) of the ruler's baseline: just outside the frame's rim (-26.5 mm)."""
@@ -189,11 +209,69 @@ _TICK_RGBA = (0.05, 0.05, 0.05, 1.0)
 _TRAIL_RGBA = (0.1, 0.35, 0.9, 1.0)
 _POINTER_RGBA = (0.9, 0.1, 0.1, 1.0)
 _START_RGBA = (0.1, 0.6, 0.2, 1.0)
+_KEY_LIGHT = (1.2, 0.08)
+"""``(gain, offset)``: a swatch in the key is ``gain * rgb + offset`` (clipped to 1), the colour
+as the scenes' lights show it on a surface facing the camera (measured on a pad at level 1,
+green 0.6: 0.76 in the oblique views, 0.89 in the top one), so that the key matches the picture."""
+_KEY_UNDERLAY_RGB = (0.92, 0.91, 0.87)
+"""What a translucent colour's swatch is mixed over: a light substrate as lit (the paper's)."""
 
 
 def panel_rows(height: int) -> int:
     """Rows (px) the panel adds under a 3-D view ``height`` px high: half of it, even (at least 16)."""
     return 2 * max(8, round(0.25 * height))
+
+
+def _colour_key(width: int, font) -> np.ndarray:
+    """The colour key, white on black, (rows, columns, 3) uint8 and at most ``width`` wide: a
+    swatch and its meaning per entry, flowed into as many rows as the width needs.
+
+    What the colours encode (:mod:`bistable_robot.drawing`): a sector's colour follows the voltage
+    it has reached, pale at 0 V to magenta at 4 kV (the drive charges it about 51 ms behind the
+    command); a pad's follows its adhesion level, grey released to orange at level 1 (full force,
+    2.5 kV) and above; on the ruler the red bar is the frame's front edge, the green one where it
+    started and the blue dots its trail. Swatches are lit as the scene is (:data:`_KEY_LIGHT`).
+    """
+    from PIL import Image, ImageDraw
+
+    from bistable_robot import drawing
+
+    entries = (
+        (
+            (drawing.SECTOR_OFF_RGBA, drawing.SECTOR_ON_RGBA),
+            f"sector 0-{drawing.MAX_SECTOR_VOLTAGE_V / 1e3:g} kV",
+        ),
+        ((drawing.PAD_OFF_RGBA, drawing.PAD_ON_RGBA), "pad adhesion 0-1"),
+        ((_POINTER_RGBA,), "front edge"),
+        ((_START_RGBA,), "start"),
+        ((_TRAIL_RGBA,), "trail"),
+    )
+    size = font.size
+    margin, swatch = max(2, size // 4), (2 * size, max(3, 2 * size // 3))
+    line = size + 3
+    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    placed, x, row, right = [], margin, 0, 0
+    for colours, text in entries:
+        entry = swatch[0] + size // 3 + math.ceil(draw.textlength(text, font=font))
+        if x > margin and x + entry > width - margin:
+            x, row = margin, row + 1
+        placed.append((x, row, colours, text))
+        right = max(right, x + entry)
+        x += entry + size
+    image = Image.new("RGB", (min(width, right + margin), 2 * margin + (row + 1) * line))
+    draw = ImageDraw.Draw(image)
+    for x, row, colours, text in placed:
+        middle = margin + row * line + line // 2
+        # A gradient from the first colour to the last (one colour: a plain swatch).
+        t = np.linspace(0.0, 1.0, swatch[0])[:, None]
+        low, high = np.asarray(colours[0]), np.asarray(colours[-1])
+        rgba = (1.0 - t) * low + t * high
+        lit = np.minimum(_KEY_LIGHT[0] * rgba[:, :3] + _KEY_LIGHT[1], 1.0)
+        rgb = lit * rgba[:, 3:] + np.asarray(_KEY_UNDERLAY_RGB) * (1.0 - rgba[:, 3:])
+        strip = np.repeat((255 * rgb).round().astype(np.uint8)[None], swatch[1], axis=0)
+        image.paste(Image.fromarray(strip), (x, middle - swatch[1] // 2))
+        draw.text((x + swatch[0] + size // 3, middle), text, font=font, fill=(255, 255, 255), anchor="lm")
+    return np.asarray(image)
 
 
 class FrameRenderer:
@@ -204,16 +282,22 @@ class FrameRenderer:
     (:class:`~bistable_robot.drawing.LinkShapes`, solved once), the membrane's sectors coloured
     by their voltage and the strips between the links, the frame's rim (the model's frame plate
     is hidden: it would cover the membrane), a millimetre ruler on the substrate with its zero at
-    the frame's front edge at the start, the front edge's trail and a pointer at it, and, in the
-    payload scene, the thread. It recolours the pads by adhesion level and cuts the gap's
-    ceiling away over its near half (y < 0).
+    the frame's front edge in the home pose (where every run and episode starts), the front
+    edge's trail (begun anew when the simulated time goes back: a reset) and a pointer at it,
+    and, in the payload scene, the thread. It recolours the pads by adhesion level and cuts the
+    gap's ceiling away over its near half (y < 0). Over the image it writes the ruler's numbers
+    (mm), the sectors' names I and II, the gap's ceiling, the colour key at the bottom left
+    (:func:`_colour_key`) and the lines of text asked for at the top left; every label lies
+    inside the image.
 
     Args:
         sim: The simulator (its model and data are read, never written).
         width, height: Image size (px).
-        camera: A name of :data:`CAMERAS` or a camera of the scene.
+        camera: A name of :data:`CAMERAS` or a camera of the scene; default
+            :func:`default_camera` of the scenario.
         plain: No shadows or reflections.
-        travel_m: Travel (m, signed along +x) the ``fixed`` camera and the ruler make room for.
+        travel_m: Travel (m, signed along +x) the ``fixed`` and ``top`` cameras and the ruler make
+            room for.
     """
 
     def __init__(
@@ -222,7 +306,7 @@ class FrameRenderer:
         *,
         width: int,
         height: int,
-        camera: str = DEFAULT_CAMERA,
+        camera: str | None = None,
         plain: bool = False,
         travel_m: float = 0.0,
     ):
@@ -232,7 +316,8 @@ class FrameRenderer:
         from bistable_robot.scenes import VERTICAL_SCENARIOS
 
         self._mj, self.sim, self.width, self.height = mujoco, sim, width, height
-        model, data = sim.model, sim.data
+        model = sim.model
+        camera = default_camera(sim.scenario) if camera is None else camera
         names = [model.camera(i).name for i in range(model.ncam)]
         if not isinstance(camera, str) or (camera not in CAMERAS and camera not in names):
             raise ValueError(
@@ -261,18 +346,40 @@ class FrameRenderer:
             if "payload" in sim.scenario
             else None
         )
-        self.start_front_x_m = float(data.site_xpos[self._front, 0])
-        self.start_x_m = sim.frame_x_m
+        # The start from the home keyframe, not the present state: an env renders first whenever
+        # asked, perhaps mid-episode. Kinematics alone, on a data of its own (no callback runs).
+        home = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, home, model.key("home").id)
+        mujoco.mj_kinematics(model, home)
+        self.start_front_x_m = float(home.site_xpos[self._front, 0])
+        self.start_x_m = float(home.qpos[model.jnt_qposadr[model.joint("frame_free").id]])
         reach = 0.5 * sim.design.actuator.frame_length_m + 0.5 * sim.design.pads.diameter_m + 5e-3
-        centre = float(data.xpos[self._frame, 0])
+        centre = float(home.xpos[self._frame, 0])
         self._view_x = (centre - reach + min(travel_m, 0.0), centre + reach + max(travel_m, 0.0))
         ruler = (self._view_x[0] - self.start_front_x_m, self._view_x[1] - self.start_front_x_m)
         self._ticks = [(self.start_front_x_m + x, rank) for x, rank in ruler_ticks(*ruler)]
         self._labels = [(x, round((x - self.start_front_x_m) * 1e3)) for x, rank in self._ticks if rank == 2]
         self._trail: list[float] = []
+        self._trail_time = -math.inf
         self._free = mujoco.MjvCamera()
         self._free.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self._free.orthographic = int(camera == "top")
+        self.font = _font(max(8, height // 26))
+        """The font of the text lines (:meth:`overlay_lines`)."""
+        self.labels: list[tuple[str, tuple]] = []
+        """What the last frame wrote over the scene: ``(text, (left, top, right, bottom))`` in
+        pixels per label, and ``("key", box)`` for the colour key."""
         self._label_font = _font(max(8, height // 36))
+        # Roman numerals in a serif face; the monospace one's wide serifs run together in "II".
+        self._sector_font = _font(max(9, height // 22), "DejaVuSerif-Bold.ttf")
+        key = _colour_key(width, self._label_font)
+        # No key where it would take more than a quarter of the picture (tiny frames, e.g. an env's).
+        self._key = key if len(key) <= 0.25 * height else None
+        # Rows the top camera keeps clear for the text (top) and the key (bottom), if half the
+        # picture is left for the scene; at smaller sizes the text covers it anyway.
+        top = _text_box(self.overlay_lines(0.0, (False, False, False)), self.font)[1]
+        bottom = 0 if self._key is None else len(self._key)
+        self._bands = (top, bottom) if top + bottom <= 0.5 * height else (0, 0)
 
     # --- scene geoms ---
 
@@ -329,39 +436,105 @@ class FrameRenderer:
 
     # --- per frame ---
 
+    def overlay_lines(self, phase: float, commanded: tuple[bool, bool, bool]) -> list[str]:
+        """The text of the present state: time (s), gait ``phase`` (-), distance travelled (mm,
+        along +x from the home pose: up the wall in the vertical scenes), the sectors' voltages
+        reached (kV), and per pad whether it is ``commanded`` on and its adhesion level (the
+        pads' colours show the level too)."""
+        sim = self.sim
+        volts = sim.sector_voltages_v
+        way = "climbed" if self.vertical else "travelled"
+        lines = [
+            f"t {sim.data.time:6.2f} s  phase {phase:4.2f}",
+            f"{way} {(sim.frame_x_m - self.start_x_m) * 1e3:+6.1f} mm",
+            f"sector I {volts[0] / 1e3:3.1f} kV  II {volts[1] / 1e3:3.1f} kV",
+        ]
+        pads = "  ".join(
+            f"{name} {'ON ' if on else 'off'} {level:4.2f}"
+            for name, on, level in zip(("F", "M", "R"), commanded, sim.pad_levels, strict=True)
+        )
+        lines.append(f"pads {pads}")
+        if self.vertical:
+            lines.append("gravity: down the picture")
+        return lines
+
+    def _span(self) -> tuple[float, float, float, float]:
+        """What a Python camera frames (m, world): ``(low, high)`` along x, the ``fixed`` span or,
+        for ``follow``, the robot (pads included) and 8 mm either side; and ``(near, far)``
+        across, the ruler's numbers to the frame's far rim."""
+        if self.camera == "follow":
+            x = float(self.sim.data.xpos[self._frame, 0])
+            half = 0.5 * (self.sim.design.actuator.frame_length_m + self.sim.design.pads.diameter_m) + 8e-3
+            low, high = x - half, x + half
+        else:
+            low, high = self._view_x
+        near = RULER_Y_M - TICK_LENGTH_M[2] - 4e-3  # the numbers below the longest ticks
+        return low, high, near, self.shapes.frame_half_m + RIM_WIDTH_M + 2e-3
+
+    def _place_top(self) -> None:
+        """The ``top`` camera: orthographic, looking along -z of the substrate at :meth:`_span`,
+        between the text's and the key's rows (:attr:`_bands`), to scale."""
+        low, high, near, far = self._span()
+        top, bottom = self._bands
+        free = self.height - top - bottom
+        if self.vertical:  # +x (the climb) up the picture, the ruler (-y) on the right
+            up = np.array([1.0, 0.0, 0.0])
+            metres_per_px = max((high - low) / free, (far - near) / self.width)
+        else:
+            up = np.array([0.0, 1.0, 0.0])
+            metres_per_px = max((high - low) / self.width, (far - near) / free)
+        metres_per_px *= 1.04  # a margin round the scene
+        # The scene's centre goes mid-way between the bands: the picture's centre is that far above it.
+        lookat = np.array([0.5 * (low + high), 0.5 * (near + far), 0.0])
+        lookat += up * 0.5 * (top - bottom) * metres_per_px
+        half_height = 0.5 * self.height * metres_per_px
+        for eye in self.renderer.scene.camera:
+            eye.pos[:] = lookat + np.array([0.0, 0.0, 0.2])  # above anything in the scenes (the gap's 8 mm)
+            eye.forward[:] = (0.0, 0.0, -1.0)
+            eye.up[:] = up
+            eye.frustum_bottom, eye.frustum_top, eye.frustum_center = -half_height, half_height, 0.0
+
     def _place_camera(self) -> None:
-        """Point the scene's GL cameras (both eyes) as :data:`CAMERAS` says."""
-        model, data = self.sim.model, self.sim.data
+        """Point the scene's GL cameras (both eyes) as :data:`CAMERAS` says.
+
+        The oblique ones are fitted to the corners of :meth:`_span` (up to the gap's ceiling) in
+        the picture between the text's and the key's rows: the distance scaled until the corners
+        fill it, then the frustum shifted (as a lens is) to centre them there."""
+        if self.camera == "top":
+            self._place_top()
+            return
         if self.vertical:
             tilt = math.radians(30.0)
             forward, up = np.array([0.0, math.sin(tilt), -math.cos(tilt)]), np.array([1.0, 0.0, 0.0])
         else:
-            tilt = math.radians(30.0 if self._gap else 50.0)
+            tilt = math.radians(35.0 if self._gap else 50.0)
             forward = np.array([0.0, math.cos(tilt), -math.sin(tilt)])
             up = np.array([0.0, math.sin(tilt), math.cos(tilt)])
-        if self.camera == "fixed":
-            low, high = self._view_x
-        else:  # follow: the robot, pads included, and 8 mm either side
-            x = float(data.xpos[self._frame, 0])
-            half = 0.5 * (self.sim.design.actuator.frame_length_m + self.sim.design.pads.diameter_m) + 8e-3
-            low, high = x - half, x + half
-        lookat = np.array([0.5 * (low + high), 0.5 * RULER_Y_M + 9e-3, 0.0])
-        if self._gap:  # the ceiling's section and the robot under it
-            lookat[2] = 0.5 * self.sim.design.scene.gap_height_m
-        tan_half = math.tan(math.radians(0.5 * model.vis.global_.fovy))
-        along = 0.5 * (high - low) * 1.08
-        # Along x the picture's width (horizontal scenes) or height (vertical); across, the robot's
-        # width, the ruler below it, foreshortened by the view's tilt.
-        across = 0.5 * (0.5 * self.sim.design.actuator.frame_length_m + RIM_WIDTH_M - RULER_Y_M + 8e-3) * 1.1
-        aspect = self.width / self.height
-        if self.vertical:
-            distance = max(along / tan_half, across / (tan_half * aspect))
-        else:
-            distance = max(along / (tan_half * aspect), across * math.sin(tilt) / tan_half)
-        for eye in self.renderer.scene.camera:
-            eye.pos[:] = lookat - distance * forward
-            eye.forward[:] = forward
-            eye.up[:] = up
+        low, high, near, far = self._span()
+        height_m = 2.0 * self.sim.design.scene.gap_height_m if self._gap else 1.2e-3
+        corners = np.array(list(itertools.product((low, high), (near, far), (0.0, height_m))))
+        lookat = corners.mean(axis=0)
+        top, bottom = self._bands
+        margin = 0.02 * self.height
+        room = np.array([self.width - 2.0 * margin, self.height - top - bottom - 2.0 * margin])
+        eyes = self.renderer.scene.camera
+
+        def aim(distance: float) -> np.ndarray:
+            for eye in eyes:
+                eye.pos[:] = lookat - distance * forward
+                eye.forward[:] = forward
+                eye.up[:] = up
+            return self.project(corners)
+
+        distance = 0.3  # m; the picture's size goes nearly as 1 / distance: a few steps converge
+        for _ in range(3):
+            distance *= np.max(np.ptp(aim(distance), axis=0) / room)
+        pixels = aim(distance)
+        # Shift the frustum up or down: the corners' centre row mid-way between the bands.
+        shift = 0.5 * (top + self.height - bottom) - 0.5 * (pixels[:, 1].min() + pixels[:, 1].max())
+        for eye in eyes:
+            offset = shift * (eye.frustum_top - eye.frustum_bottom) / self.height
+            eye.frustum_top, eye.frustum_bottom = eye.frustum_top + offset, eye.frustum_bottom + offset
 
     def _decorate(self) -> None:
         mj, sim, scene = self._mj, self.sim, self.renderer.scene
@@ -439,6 +612,9 @@ class FrameRenderer:
                 (x, RULER_Y_M - 0.5 * length, _Z_RULER_M), (width, 0.5 * length, _Z_RULER_M), _TICK_RGBA
             )
         front = float(self.sim.data.site_xpos[self._front, 0])
+        if self.sim.data.time < self._trail_time:  # the time went back, a reset: a new trail
+            self._trail = []
+        self._trail_time = self.sim.data.time
         self._trail.append(front)
         if len(self._trail) > TRAIL_POINTS:
             self._trail = self._trail[::2]
@@ -456,19 +632,21 @@ class FrameRenderer:
         scene = self.renderer.scene
         eye = self._mj.mjv_averageCamera(scene.camera[0], scene.camera[1])
         forward, up = np.array(eye.forward), np.array(eye.up)
-        right = np.cross(forward, up)
         rel = np.asarray(points, float) - np.array(eye.pos)
-        depth = rel @ forward
-        x, y = eye.frustum_near * (rel @ right) / depth, eye.frustum_near * (rel @ up) / depth
+        x, y = rel @ np.cross(forward, up), rel @ up
+        if not eye.orthographic:  # perspective: onto the near plane
+            depth = rel @ forward
+            x, y = eye.frustum_near * x / depth, eye.frustum_near * y / depth
         half_h = 0.5 * (eye.frustum_top - eye.frustum_bottom)
-        half_w = eye.frustum_width or half_h * self.width / self.height
+        half_w = half_h * self.width / self.height  # MuJoCo sets left and right to the image's aspect
         col = (0.5 + 0.5 * (x - eye.frustum_center) / half_w) * self.width
         row = (0.5 - 0.5 * (y - 0.5 * (eye.frustum_top + eye.frustum_bottom)) / half_h) * self.height
         return np.stack([col, row], axis=-1)
 
     def render(self, lines: list[str] | None = None, font=None) -> np.ndarray:
-        """The current state as an image (height, width, 3) uint8, with ``lines`` of text at the
-        top left and the ruler's numbers (mm from the start of the front edge)."""
+        """The current state as an image (height, width, 3) uint8: the scene, its labels (the
+        ruler's numbers, the sectors' names, the gap's ceiling), the colour key at the bottom left
+        and ``lines`` of text at the top left, in ``font`` (default :attr:`font`)."""
         from PIL import Image, ImageDraw
 
         if self.camera in CAMERAS:
@@ -479,22 +657,97 @@ class FrameRenderer:
         self._decorate()
         image = Image.fromarray(self.renderer.render())
         draw = ImageDraw.Draw(image)
-        y = RULER_Y_M - TICK_LENGTH_M[2] - 2.5e-3
+        self.labels = []
+        key = (0, 0, 0, 0)
+        if self._key is not None:
+            key = (0, self.height - len(self._key), self._key.shape[1], self.height)
+            image.paste(Image.fromarray(self._key), key[:2])
+            self.labels.append(("key", key))
+        self._ruler_numbers(draw, key)
+        self._sector_names(draw)
+        if self._gap:
+            self._ceiling_label(draw)
+        frame = np.asarray(image)
+        return _draw_text(frame, lines, font or self.font) if lines else frame
+
+    def _ruler_numbers(self, draw, key) -> None:
+        """The ruler's numbers (mm from the front edge's home position) and their unit: every
+        10 mm, or every 20, 50 or 100 mm where closer numbers would touch or leave the unit no
+        room; each number only where it fits whole in the picture, clear of the ``key``'s box, and
+        the unit once, after the last number along +x with room beside it."""
+        font, y = self._label_font, RULER_Y_M - TICK_LENGTH_M[2] - 2.5e-3
+        gap = max(2, font.size // 3)
+        placed = []  # (box, where, mm) of the numbers that fit
         for (col, row), (_, mm) in zip(
             self.project([(x, y, 0.0) for x, _ in self._labels]), self._labels, strict=True
         ):
-            if 0 <= col < self.width and 0 <= row < self.height:
-                draw.text((col, row), f"{mm}", font=self._label_font, fill=(0, 0, 0), anchor="mm")
-        if self._gap:
-            model = self.sim.model
-            x = model.geom_pos[self._ceiling, 0] - model.geom_size[self._ceiling, 0]
-            gap_mm = 1e3 * self.sim.design.scene.gap_height_m
-            top = 2.0 * model.geom_size[self._ceiling, 2] + self.sim.design.scene.gap_height_m
-            col, row = self.project([x, 0.0, top])
-            label = f"ceiling, {gap_mm:.1f} mm gap"
-            draw.text((col, row - 4), label, font=self._label_font, fill=(0, 0, 0), anchor="lb")
-        frame = np.asarray(image)
-        return _draw_text(frame, lines, font) if lines else frame
+            box = draw.textbbox((col, row), f"{mm}", font=font, anchor="mm")
+            if _inside(box, self.width, self.height) and not _overlap(box, key):
+                placed.append((box, (col, row), mm))
+
+        def unit_place(boxes) -> tuple | None:
+            """Where the unit goes: after the last number with two gaps' room to the others."""
+            for k in reversed(range(len(boxes))):
+                _, top, right, bottom = boxes[k]
+                at = (right + gap, 0.5 * (top + bottom))
+                unit = draw.textbbox(at, "mm", font=font, anchor="lm")
+                others = (*boxes[:k], *boxes[k + 1 :], key)
+                if _inside(unit, self.width, self.height) and not any(
+                    _overlap(_grown(unit, 2 * gap), other) for other in others
+                ):
+                    return at
+            return None
+
+        unit = None
+        for step in (10, 20, 50, 100):  # at 100 mm, what is left is drawn
+            shown = [p for p in placed if p[2] % step == 0]
+            boxes = [box for box, _, _ in shown]
+            if any(_overlap(_grown(a, gap), b) for a, b in itertools.pairwise(boxes)):
+                continue
+            unit = unit_place(boxes)
+            if unit is not None:
+                break
+        for _, at, mm in shown:
+            self._text(draw, at, f"{mm}", font, "mm")
+        if unit is not None:
+            self._text(draw, unit, "mm", font, "lm")
+
+    def _sector_names(self, draw) -> None:
+        """The sectors' names, "I" and "II" (:func:`~bistable_robot.drawing.sector_label_points`),
+        black on a white box to read on pale and magenta alike, moved inside the picture if near
+        its edge; none for a sector out of the picture."""
+        from bistable_robot.drawing import sector_label_points
+
+        shapes, font = self.shapes, self._sector_font
+        points = sector_label_points(self.sim.shuttle_u_m, shapes.shuttle_half_m, shapes.frame_half_m)
+        pad = max(1, font.size // 6)
+        for (col, row), name in zip(self.project(self._world(points, _Z_LINKS_M)), ("I", "II"), strict=True):
+            if not (0 <= col < self.width and 0 <= row < self.height):
+                continue
+            left, top, right, bottom = draw.textbbox((col, row), name, font=font, anchor="mm")
+            box = (left - pad, top - pad, right + pad, bottom + pad)
+            dx, dy = _shift_inside(box, self.width, self.height)
+            draw.rectangle((box[0] + dx, box[1] + dy, box[2] + dx, box[3] + dy), fill=(255, 255, 255))
+            self._text(draw, (col + dx, row + dy), name, font, "mm")
+
+    def _ceiling_label(self, draw) -> None:
+        """The gap's ceiling named, with its height over the substrate, above its near top edge
+        and moved inside the picture (it used to run off the right edge)."""
+        model, scene = self.sim.model, self.sim.design.scene
+        x = model.geom_pos[self._ceiling, 0] - model.geom_size[self._ceiling, 0]
+        top = 2.0 * model.geom_size[self._ceiling, 2] + scene.gap_height_m
+        col, row = self.project([x, 0.0, top])
+        if not (0 <= col < self.width and 0 <= row < self.height):
+            return
+        label, font = f"ceiling, {1e3 * scene.gap_height_m:.1f} mm gap", self._label_font
+        box = draw.textbbox((col, row - 4), label, font=font, anchor="lb")
+        dx, dy = _shift_inside(box, self.width, self.height)
+        self._text(draw, (col + dx, row - 4 + dy), label, font, "lb")
+
+    def _text(self, draw, at, text: str, font, anchor: str) -> None:
+        """``text`` in black at pixel ``at`` (PIL's ``anchor``), and in :attr:`labels`."""
+        draw.text(at, text, font=font, fill=(0, 0, 0), anchor=anchor)
+        self.labels.append((text, draw.textbbox(at, text, font=font, anchor=anchor)))
 
     def close(self) -> None:
         self.renderer.close()
@@ -524,6 +777,10 @@ def _sector_rgba(voltage_v: float):
 class Panel:
     """Time traces under the picture: shuttle displacement, frame position and pad levels.
 
+    The pads' traces differ in line style as well as colour (front solid and broad, middle
+    dash-dotted, rear dashed): the front and rear pads share one supply, so theirs lie on top of
+    each other.
+
     Drawn with matplotlib (Agg) once; each frame restores the blank axes and redraws only the
     lines (blitting): 12 ms a frame at 640 x 240 px, where redrawing the figure took 370 ms
     (measured on the 2-core development machine, under load). An axis whose
@@ -534,20 +791,27 @@ class Panel:
         seconds: Time axis (s).
         u_range_mm: Shuttle displacement axis (mm), e.g. the shuttle's stops.
         x_range_mm: Frame position axis (mm, from the start), widened as needed.
+        title: A line over the traces (:func:`~bistable_robot.trajectory.run_title`), or None.
     """
 
-    def __init__(self, width: int, rows: int, *, seconds: float, u_range_mm, x_range_mm):
+    def __init__(self, width: int, rows: int, *, seconds: float, u_range_mm, x_range_mm, title=None):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
+
+        from bistable_robot.trajectory import PAD_LINE_STYLES
 
         dpi = 100
         self.figure = Figure(figsize=(width / dpi, rows / dpi), dpi=dpi, facecolor="white")
         self.canvas = FigureCanvasAgg(self.figure)
         size = max(5.0, rows / 34)
         axes = self.figure.subplots(3, 1, sharex=True)
-        self.figure.subplots_adjust(left=0.12, right=0.98, top=0.97, bottom=0.13, hspace=0.12)
+        # The title's rows (its font is `size` pt at `dpi`) come off the top of the axes.
+        top = 1.0 - (2.0 * size * dpi / 72 / rows if title else 0.03)
+        self.figure.subplots_adjust(left=0.12, right=0.98, top=top, bottom=0.13, hspace=0.12)
+        if title:
+            self.figure.suptitle(title, fontsize=size, y=1.0 - 0.2 * size * dpi / 72 / rows, va="top")
         labels = ("shuttle\nu (mm)", "frame\nx (mm)", "pad\nlevel")
-        ranges = (u_range_mm, x_range_mm, (-0.05, 1.1))
+        ranges = (u_range_mm, x_range_mm, (-0.05, 1.5))  # the legend above the levels' 1
         for ax, label, limits in zip(axes, labels, ranges, strict=True):
             ax.set_xlim(0.0, seconds)
             ax.set_ylim(*limits)
@@ -560,9 +824,11 @@ class Panel:
             axes[0].plot([], [], color="#1f3a93", lw=1.2, animated=True)[0],
             axes[1].plot([], [], color="#2a7f3f", lw=1.2, animated=True)[0],
         ]
-        for name, colour in zip(("front", "middle", "rear"), ("#e07000", "#8a2be2", "#c0392b"), strict=True):
-            self.lines.append(axes[2].plot([], [], color=colour, lw=1.0, label=name, animated=True)[0])
-        axes[2].legend(loc="upper right", fontsize=size * 0.9, ncol=3, frameon=False, handlelength=1.2)
+        for name, colour, style in zip(
+            ("front", "middle", "rear"), ("#e07000", "#8a2be2", "#c0392b"), PAD_LINE_STYLES, strict=True
+        ):
+            self.lines.append(axes[2].plot([], [], color=colour, label=name, animated=True, **style)[0])
+        axes[2].legend(loc="upper right", fontsize=size * 0.9, ncol=3, frameon=False, handlelength=2.2)
         self._data: list[list[float]] = [[] for _ in range(6)]
         self._background = None
 
@@ -612,7 +878,8 @@ def render_video(
     A frame is grabbed every ``1 / fps`` s of simulated time, starting at t = 0, so the video
     has ``round(seconds * fps)`` frames and plays in real time. Each frame shows the robot as
     :class:`FrameRenderer` draws it (links bent as solved, sectors coloured by voltage, pads by
-    adhesion level, a millimetre ruler and the front edge's trail) and, as text, the time (s),
+    adhesion level, a millimetre ruler and the front edge's trail, the sectors' names, a colour
+    key, every label inside the picture) and, as text, the time (s),
     the gait phase (0-1), the distance travelled (mm), the sectors' voltages (kV) and, per pad,
     whether the gait commands it on and its adhesion level (1 = full force at 2.5 kV).
 
@@ -628,11 +895,14 @@ def render_video(
             fails or is interrupted (Ctrl-C) leaves no file there, and any earlier one as it was.
         width, height: Size (px) of the 3-D view, even integers in [16, 4096].
         fps: Frames per second of simulated time (and of the video), > 0.
-        camera: ``"fixed"`` (default), ``"follow"`` (:data:`CAMERAS`) or a camera of the scene
-            by name (``track``, ``side``; ``gap_side`` in ``gap-acrylic``).
+        camera: ``"top"``, ``"fixed"``, ``"follow"`` (:data:`CAMERAS`) or a camera of the scene
+            by name (``track``, ``side``; ``gap_side`` in ``gap-acrylic``); default
+            :func:`default_camera`: ``fixed`` (oblique) in the gap scene, ``top`` (orthographic,
+            square-on to the floor or the wall) in the others.
         plain: Turn off shadows and reflections: several times faster under software GL
             (OSMesa), and no washed-out floor.
-        panel: Add the time traces under the view (:class:`Panel`).
+        panel: Add the time traces under the view (:class:`Panel`), titled with the scenario,
+            the gait frequency and the design's digest (:func:`~bistable_robot.trajectory.run_title`).
         progress: Show a tqdm progress bar (on stderr).
         design: The robot; default the calibrated design.
         **simulator_overrides: Design, settings and gait fields, as for
@@ -678,18 +948,18 @@ def render_video(
 
     from bistable_robot.scenes import run_inputs
     from bistable_robot.simulator import Simulator
+    from bistable_robot.trajectory import run_title
 
     inputs = run_inputs(scenario, frequency=frequency, design=design, overrides=simulator_overrides)
     gait = inputs.gait
     ensure_ffmpeg()
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    font = _font(max(8, height // 26))
     rows = panel_rows(height) if panel else 0
     draw_s = 0.0
     with Simulator(scenario, design=inputs.design, settings=inputs.settings) as sim:
         model, data = sim.model, sim.data
-        camera = camera or DEFAULT_CAMERA
+        camera = camera or default_camera(scenario)
         equilibria = sim.actuator.equilibria
         # An upper bound of the travel: one whole stroke a5 - a1 per cycle.
         stroke = equilibria["a5_m"] - equilibria["a1_m"]
@@ -704,7 +974,10 @@ def render_video(
             if panel:
                 u_range = tuple(1e3 * model.joint("shuttle_slide").range)
                 x_range = sorted((-1.0, 1e3 * travel * 0.6))
-                traces = Panel(width, rows, seconds=frames / fps, u_range_mm=u_range, x_range_mm=x_range)
+                title = run_title(scenario, frequency, sim.design.digest)
+                traces = Panel(
+                    width, rows, seconds=frames / fps, u_range_mm=u_range, x_range_mm=x_range, title=title
+                )
 
             def write_frames(path: str) -> None:
                 try:
@@ -719,7 +992,9 @@ def render_video(
             def encode_frames(path: str) -> None:
                 nonlocal draw_s
                 with mediapy.VideoWriter(path, shape=(height + rows, width), fps=fps) as writer:
-                    bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=not progress)
+                    # disable=None: drawn on a terminal only, never into a log file.
+                    shown = None if progress else True
+                    bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=shown)
                     for k in bar:
                         # Frame k shows the state at k / fps, to within half a fine step.
                         until = round(k / fps / fine_s)
@@ -730,16 +1005,9 @@ def render_video(
                         command = gait(data.time, sim)
                         outer, middle = command.outer_pads > 0.0, command.middle_pad > 0.0
                         travelled = sim.frame_x_m - picture.start_x_m
-                        lines = _frame_lines(
-                            data.time,
-                            gait.phase(data.time),
-                            travelled,
-                            sim.sector_voltages_v,
-                            (outer, middle, outer),
-                            sim.pad_levels,
-                            picture.vertical,
+                        image = picture.render(
+                            picture.overlay_lines(gait.phase(data.time), (outer, middle, outer))
                         )
-                        image = picture.render(lines, font)
                         if traces is not None:
                             below = traces.image(
                                 data.time, 1e3 * sim.shuttle_u_m, 1e3 * travelled, sim.pad_levels

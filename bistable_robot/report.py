@@ -126,7 +126,8 @@ def force_law_rows() -> tuple[list[dict], list[str]]:
             for x, y in zip(u, bidea.output_force(actuator, ACTUATOR_VOLTAGE_V, u), strict=True)
         ]
         lines.append(
-            f"mechanism h={bias * 1e3:g} mm (link width {actuator.mechanism.link_width_m * 1e3:.4f} mm): "
+            f"mechanism h={bias * 1e3:g} mm (links {actuator.mechanism.link_width_m * 1e3:.3g} mm drawn, "
+            f"{actuator.mechanism.effective_link_width_m * 1e3:.4f} mm effective): "
             f"peak {eq['peak_force_n'] * 1e3:.1f} mN at {eq['peak_displacement_m'] * 1e3:.3f} mm, "
             f"negative peak {eq['negative_peak_force_n'] * 1e3:.1f} mN "
             f"at {eq['negative_peak_displacement_m'] * 1e3:.3f} mm, "
@@ -241,6 +242,7 @@ def bidea_prediction(bias_m: float, voltage_v: float, *, bonded_state: str = "a5
         "voltage_v": voltage_v,
         "bonded_state": bonded_state,
         "link_width_m": actuator.mechanism.link_width_m,
+        "effective_link_width_m": actuator.mechanism.effective_link_width_m,
         "stroke_m": stroke,
         "max_output_force_n": force,
         "max_output_force_at_m": where,
@@ -275,6 +277,7 @@ def _actuator_numbers(actuator: bidea.BiDEA) -> dict:
     return {
         "bias_m": actuator.mechanism.bias_m,
         "link_width_m": actuator.mechanism.link_width_m,
+        "effective_link_width_m": actuator.mechanism.effective_link_width_m,
         "bonded_state": actuator.bonded_state,
         "axial_stretch": actuator.axial_stretch,
         "mechanism_a5_m": eq["a5_m"],

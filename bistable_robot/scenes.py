@@ -23,7 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 
-from bistable_robot._checks import require_in_range
+from bistable_robot._checks import require_in_range, unknown_name_error
 from bistable_robot.design import RobotDesign, calibrated_design
 from bistable_robot.gait import Gait
 
@@ -37,6 +37,17 @@ SCENARIOS = {
 """The crawling scenarios of the paper (Figs. 10-11) and their files in ``models/``."""
 
 VERTICAL_SCENARIOS = ("vertical-acrylic", "vertical-acrylic-payload")
+
+SCENE_ONLY_FIELDS = {
+    "scene.payload_mass_kg": ("vertical-acrylic-payload",),
+    "scene.gap_height_m": ("gap-acrylic",),
+    **{
+        f"substrates.{name}_friction_coefficient": tuple(s for s in SCENARIOS if name in s.split("-"))
+        for name in ("paper", "acrylic")
+    },
+}
+"""Design fields that act in some scenes only, and those scenes: an override of one in another
+scene would change nothing, so :func:`run_inputs` refuses it (a whole design may hold any)."""
 
 BENCHES = {
     "bench-mechanism": "scene-bench-mechanism.xml",
@@ -206,7 +217,8 @@ def run_inputs(
 
     Raises:
         ValueError: One line naming the bad input: an unknown scenario or name (with the
-            nearest), a value out of range, or a frequency whose cycle is shorter than
+            nearest), a value out of range, a design field that cannot act in the scene
+            (:data:`SCENE_ONLY_FIELDS`), or a frequency whose cycle is shorter than
             :data:`MIN_STEPS_PER_CYCLE` timesteps.
     """
     allowed = SCENARIOS if gait else SCENARIOS | BENCHES
@@ -231,6 +243,12 @@ def run_inputs(
                 raise unknown_override("override", name) from None
             if path in changes:
                 raise ValueError(f"design field {path} is given twice ({name!r})")
+            acts_in = SCENE_ONLY_FIELDS.get(path)
+            if acts_in is not None and scenario in SCENARIOS and scenario not in acts_in:
+                raise ValueError(
+                    f"design field {path}={value!r} changes nothing in scenario {scenario!r}: it acts "
+                    f"only in {', '.join(acts_in)}"
+                )
             changes[path] = value
     design = (calibrated_design() if design is None else design).replace(changes)
     settings = dataclasses.replace(SimSettings() if base_settings is None else base_settings, **settings)
@@ -238,6 +256,14 @@ def run_inputs(
     if not gait:
         return RunInputs(design, settings, None)
     run_gait = Gait(frequency_hz=frequency, **gait_fields)
+    if run_gait.actuator_voltage_v > design.max_sector_voltage_v:
+        raise ValueError(
+            f"actuator_voltage_v={run_gait.actuator_voltage_v!r} V is above this design's "
+            f"max_sector_voltage_v, {design.max_sector_voltage_v:g} V: the lower of the drive's rated "
+            f"output (drive.max_output_voltage_v={design.drive.max_output_voltage_v:g} V) and the "
+            "membrane's breakdown at rest (membrane.breakdown_field_v_per_m times its pre-stretched "
+            "thickness)"
+        )
     if run_gait.period_s < MIN_STEPS_PER_CYCLE * dt:
         raise ValueError(
             f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
@@ -308,12 +334,10 @@ def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> Step
 
 
 def unknown_override(kind: str, name) -> ValueError:
-    """The ValueError for an override ``name`` that is none: the nearest name (a leaf name such
-    as ``bias_m`` counts) and all of them."""
+    """The ValueError for an override ``name`` that is none: the five closest names (a leaf name
+    such as ``bias_m`` counts)."""
     leaves = [p.rsplit(".", 1)[1] for p in RobotDesign.paths()]
-    near = difflib.get_close_matches(str(name), [*override_names(), *leaves], n=1)
-    hint = f" (did you mean {near[0]!r}?)" if near else ""
-    return ValueError(f"{kind}={name!r} is unknown{hint}; allowed: {sorted(override_names())}")
+    return unknown_name_error(kind, name, [*override_names(), *leaves])
 
 
 def scene_timestep(scenario: str) -> float:

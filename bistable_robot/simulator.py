@@ -56,8 +56,8 @@ from bistable_robot import compiled, dea, mjcb
 from bistable_robot._checks import require_bool, require_finite
 from bistable_robot.dea_kernel import ScalarDEA
 from bistable_robot.design import RobotDesign, calibrated_design
-from bistable_robot.errors import SimulationError
-from bistable_robot.gait import MAX_ACTUATOR_VOLTAGE_V, Gait, Voltages
+from bistable_robot.errors import NoSwitchWarning, SimulationError
+from bistable_robot.gait import PAPER_ACTUATOR_VOLTAGE_V, Gait, Voltages
 from bistable_robot.model_builder import LAW_NUMERIC, SECTOR_VOLTAGE_STATES, build_model
 from bistable_robot.models import MODELS_DIR
 from bistable_robot.scenes import (
@@ -71,7 +71,7 @@ from bistable_robot.scenes import (
     unknown_name,
 )
 
-ACTUATOR_REFERENCE_V = MAX_ACTUATOR_VOLTAGE_V
+ACTUATOR_REFERENCE_V = PAPER_ACTUATOR_VOLTAGE_V
 """Sector voltage (V) at shuttle (or ``sector_i``) control 1."""
 
 PADS = ("front", "middle", "rear")
@@ -353,14 +353,15 @@ class Simulator:
         factors = self._factors.get(timestep_s)
         if factors is None:
             dt, drive, pad = timestep_s, self.design.drive, self.pad
+            pad_capacitance = drive.pad_capacitance_for(pad.area_ratio)
             branch = [-tau * math.expm1(-dt / tau) / dt for _, tau in self.actuator.material.branches]
             factors = self._factors[timestep_s] = (
                 tuple(-math.expm1(-dt / tau) for tau in (pad.engage_time_s, pad.release_time_s)),
                 (
                     drive.current_limit_a / drive.sector_capacitance_f * dt / ACTUATOR_REFERENCE_V,
                     math.exp(-dt / drive.sector_fall_time_s),
-                    drive.current_limit_a / drive.pad_capacitance_f * dt / pad.reference_voltage_v,
-                    math.exp(-dt / drive.pad_fall_time_s),
+                    drive.current_limit_a / pad_capacitance * dt / pad.reference_voltage_v,
+                    math.exp(-dt / drive.pad_fall_time_s(pad.area_ratio)),
                 ),
                 [f for f in branch for _ in range(4)],
             )
@@ -628,7 +629,8 @@ class Simulator:
     def apply(self, voltages: Voltages) -> None:
         """Set the controls from the four voltages (V): nothing but ``data.ctrl``.
 
-        The controls are the commanded voltages (sectors / 4 kV, pads / their reference
+        The controls are the commanded voltages (sectors / 4 kV, up to the design's
+        ``max_sector_voltage_v``; pads / their reference
         voltage); the drive's charging and the pads' lag are applied by the callback from
         ``(ctrl, act)``.
         """
@@ -637,10 +639,12 @@ class Simulator:
             return  # per-step gaits repeat their voltages: nothing to redo (unless a restored
             # state, mj_setState, brought other controls back)
         sector_i, sector_ii, outer, middle = voltages
+        top = self.design.max_sector_voltage_v
         for name, volts in (("sector_i", sector_i), ("sector_ii", sector_ii)):
-            if not 0.0 <= volts <= ACTUATOR_REFERENCE_V:
+            if not 0.0 <= volts <= top:
                 raise ValueError(
-                    f"{name}={volts!r} V is outside the allowed range [0, {ACTUATOR_REFERENCE_V:g}] V"
+                    f"{name}={volts!r} V is outside the allowed range [0, {top:g}] V "
+                    "(the design's max_sector_voltage_v: its drive's rating and its membrane's breakdown)"
                 )
         ctrl[self._sector_i_id] = sector_i / ACTUATOR_REFERENCE_V
         ctrl[self._shuttle_id] = sector_ii / ACTUATOR_REFERENCE_V
@@ -753,6 +757,14 @@ class Simulator:
         if span > 1:
             time_s += step - fine
         return time_s
+
+    @property
+    def unstable_u_m(self) -> float | None:
+        """Shuttle displacement u (m) of the links' unstable state, the barrier a switch must
+        pass; None without the links (the I-DEA has none)."""
+        if not self._links:
+            return None
+        return float((self.actuator.equilibria["unstable_m"] - self._d_bonded) * self._direction)
 
     @property
     def travel_m(self) -> tuple[float, float]:
@@ -890,7 +902,8 @@ def _progress_bar(enabled: bool, total_s: float):
         return _NoProgress()
     from tqdm import tqdm
 
-    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulated", leave=False)
+    # disable=None: drawn on a terminal only, never into a log file.
+    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulated", leave=False, disable=None)
 
 
 @dataclass(frozen=True)
@@ -958,20 +971,21 @@ def simulate(
             before anything runs.
 
     Returns:
-        :class:`Run`. ``summary`` holds ``scenario``, ``frequency_hz``, ``speed_mm_s`` (mean
-        speed along the crawl axis +x over whole cycles), ``stride_mm`` (mean advance per
-        cycle), ``shuttle_stroke_mm`` (mean peak-to-peak shuttle travel relative to the
-        frame), ``crossed`` and ``touched_ceiling`` (gap scene: the robot's rearmost point
-        passed the ceiling's far edge by the end of the run; the ceiling was touched at a
-        sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes, after the first
-        cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began; the
-        largest drop below the highest point reached), ``cycles`` (run), ``strides_mm`` (every
-        cycle's advance, the first included), ``strides_converged`` (with ``cycles="auto"``,
-        else None), ``timestep`` (the fine step, s), ``coarse_timestep`` (s, 0 when every step
-        was fine), ``physics_steps`` (fine and coarse), ``fine_window_s``, ``integrator``,
-        ``callback`` (the law that stepped it), ``overrides`` (as given), ``design_changes``
-        (``{path: value}`` where the design run differs from the calibrated one) and
-        ``design_sha256`` (its digest).
+        :class:`Run`. ``summary`` holds ``scenario``, ``frequency_hz``, ``speed_mm_s`` (mean speed
+        along the crawl axis +x over whole cycles), ``stride_mm`` (mean advance per cycle),
+        ``shuttle_stroke_mm`` (mean peak-to-peak shuttle travel relative to the frame),
+        ``switch_fractions`` and ``switched`` (whether the shuttle snapped through the links'
+        unstable state and back in every cycle after the first: :func:`_switching`; a run where it
+        did not warns with :class:`NoSwitchWarning`), ``crossed`` and ``touched_ceiling`` (gap
+        scene: the robot's rearmost point passed the ceiling's far edge by the end of the run; the
+        ceiling was touched at a sample) or ``slid_back`` and ``max_slip_mm`` (vertical scenes,
+        after the first cycle: some cycle ended more than :data:`SLID_BACK_M` lower than it began;
+        the largest drop below the highest point reached), ``cycles`` (run), ``strides_mm`` (every
+        cycle's advance, the first included), ``strides_converged`` (with ``cycles="auto"``, else
+        None), ``timestep`` (the fine step, s), ``coarse_timestep`` (s, 0 when every step was
+        fine), ``physics_steps`` (fine and coarse), ``fine_window_s``, ``integrator``, ``callback``
+        (the law that stepped it), ``overrides`` (as given), ``design_changes`` (``{path: value}``
+        where the design run differs from the calibrated one) and ``design_sha256`` (its digest).
 
         ``fell`` (always present): the robot left its substrate, by the one test of
         :meth:`Simulator.off_substrate`, which runs after every sample (``sample_every_s``) and
@@ -1032,7 +1046,7 @@ def simulate(
         # fine steps of each cycle, from its first): 160 bytes a sample, no per-sample objects.
         buffer = np.empty((_SERIES, int(np.sum(-(-steps // every)))))
         n = 0
-        cycle_x, strokes = [sim.frame_x_m], []
+        cycle_x, strokes, reaches = [sim.frame_x_m], [], []
         fell, fell_at_s = None, None  # why and when the robot left the substrate
         converged = False if auto else None
         try:
@@ -1062,6 +1076,7 @@ def simulate(
                 cycle_x.append(sim.frame_x_m)
                 lo, hi = sim.travel_m  # the states the cycle's steps started from, after its first
                 strokes.append(max(hi, u) - min(lo, u))
+                reaches.append(_reach(sim, min(lo, u), max(hi, u)))
                 bar.update(gait.period_s)
                 if auto and len(cycle_x) > 2 and _strides_agree(cycle_x[-3:]):
                     converged = True
@@ -1105,6 +1120,18 @@ def simulate(
                 x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out
                 summary["slid_back"] = bool(np.any(advance < -SLID_BACK_M))
                 summary["max_slip_mm"] = float(np.max(np.maximum.accumulate(x) - x) * 1e3)
+        summary |= _switching(reaches[1:])
+        if summary["switched"] is False:
+            weakest = min(summary["switch_fractions"])
+            done = sum(far > 1.0 and near < 1.0 for far, near in reaches[1:])
+            warnings.warn(
+                f"{scenario} at {frequency:g} Hz: the shuttle switched in {done} of {len(reaches) - 1} "
+                f"summarised cycles (its travel toward the links' unstable state reached {weakest:.2f} of "
+                "the distance in the weakest); too stiff links (mechanism.link_width_m, kerf_loss_m) "
+                "or too weak a drive for the bistable gait",
+                NoSwitchWarning,
+                stacklevel=2,
+            )
         summary |= {
             "cycles": run_cycles,
             "strides_mm": (np.diff(cycle_x) * 1e3).tolist(),
@@ -1116,6 +1143,29 @@ def simulate(
             "design_sha256": sim.design.digest,
         }
     return _run_of(buffer, n, summary)
+
+
+def _reach(sim: Simulator, least_m: float, greatest_m: float) -> tuple[float, float] | None:
+    """A cycle's ``(farthest, nearest)`` shuttle travel (m) from the bonded state toward the
+    links' unstable state, as fractions of the distance to it; None without the links."""
+    barrier = sim.unstable_u_m
+    if barrier is None:
+        return None
+    ends = (least_m / barrier, greatest_m / barrier)
+    return max(ends), min(ends)
+
+
+def _switching(reaches: list) -> dict:
+    """The summary's ``switch_fractions`` (per summarised cycle, the farthest travel toward the
+    unstable state over the distance to it) and ``switched``: every one of those cycles passed
+    the unstable state (fraction > 1) and came back past it (the bistable gait's two snaps).
+    Both None without the links or without a summarised cycle."""
+    if not reaches or reaches[0] is None:
+        return {"switch_fractions": None, "switched": None}
+    return {
+        "switch_fractions": [far for far, _ in reaches],
+        "switched": all(far > 1.0 and near < 1.0 for far, near in reaches),
+    }
 
 
 def _whole_cycles(name: str, value, also: str = "") -> int:

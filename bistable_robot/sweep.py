@@ -275,7 +275,8 @@ def sweep(
     own = executor is None and bool(todo)
     if own:
         executor = default_executor(min(workers or os.cpu_count() or 1, len(todo)))
-    bar = tqdm(total=len(todo), desc=f"sweep {scenario}", unit="point", disable=not progress)
+    # disable=None: drawn on a terminal only, never into a log file.
+    bar = tqdm(total=len(todo), desc=f"sweep {scenario}", unit="point", disable=None if progress else True)
     keys_of: dict[cf.Future, str] = {}
     pending: set[cf.Future] = set()
 

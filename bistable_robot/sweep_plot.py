@@ -13,6 +13,7 @@ nothing but the frequency and every row's ``run_key`` is the default design's (n
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 
@@ -50,10 +51,58 @@ def plot_data(rows: list[dict], names: list[str]) -> tuple[dict[tuple, tuple[lis
     return lines, sorted(failed_hz)
 
 
+SWEEP_COLUMNS = ("scenario", "frequency_hz", "speed_mm_s")
+"""Columns every sweep CSV has (:mod:`bistable_robot.sweep_store`), which tell it from other CSVs."""
+
+
+def read_sweep(csv_path) -> tuple[list[dict], list[str]]:
+    """A sweep CSV's rows (dicts of cell text) and header, a partial last line (a sweep killed
+    mid-write, or still running) left out as :class:`~bistable_robot.sweep_store.SweepStore` does.
+
+    Raises:
+        ValueError: One line naming the file: it is not text, lacks a column of
+            :data:`SWEEP_COLUMNS`, or a row's frequency or speed is not a number (a failed point's
+            speed is empty).
+    """
+    path = Path(csv_path)
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise ValueError(f"sweep CSV {str(path)!r} is not text; a CSV of `bistable-robot sweep` is") from None
+    reader = csv.DictReader(io.StringIO(text[: text.rfind("\n") + 1]))
+    try:
+        rows = list(reader)
+    except csv.Error as error:
+        raise ValueError(f"sweep CSV {str(path)!r}: {error}") from None
+    header = reader.fieldnames or []
+    missing = [c for c in SWEEP_COLUMNS if c not in header]
+    if missing:
+        raise ValueError(
+            f"sweep CSV {str(path)!r} has no column {missing[0]!r}; a CSV of `bistable-robot sweep` has "
+            "scenario, frequency_hz, its parameters, then speed_mm_s and the other results"
+        )
+    for line, row in enumerate(rows, start=2):
+        for column, empty_ok in (("frequency_hz", False), ("speed_mm_s", True)):
+            cell = row.get(column)
+            if not (empty_ok and cell == "") and not _is_number(cell):
+                raise ValueError(f"sweep CSV {str(path)!r}, line {line}: {column}={cell!r} is not a number")
+    return rows, header
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
     """Fig. 11-style plot of a sweep CSV: speed (mm/s) against frequency (Hz), one line with markers
     per scenario and combination of the other parameters; a failed point (:func:`plot_data`)
-    breaks its line and is a red cross at the bottom of the axes, legend "failed".
+    breaks its line and is a red cross at the bottom of the axes, legend "failed". The title names
+    the scenario and, where every row's ``run_key`` shows the sweep ran on the calibrated design
+    under this code, that design's digest (its first 8 hex digits): the CSV records no other.
 
     Args:
         csv_path: A CSV written by :func:`~bistable_robot.sweep.run_sweep`.
@@ -62,31 +111,34 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
 
     Returns:
         The PNG's path (written atomically).
+
+    Raises:
+        ValueError: The CSV is not a sweep's (:func:`read_sweep`).
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     csv_path = Path(csv_path)
     png_path = csv_path.with_suffix(".png") if png_path is None else Path(png_path)
-    with open(csv_path, newline="") as f:
-        reader = csv.DictReader(f)
-        rows = list(reader)
-    lines, failed_hz = plot_data(rows, param_columns(reader.fieldnames or []))
+    rows, header = read_sweep(csv_path)
+    names = param_columns(header)
+    lines, failed_hz = plot_data(rows, names)
     scenarios = sorted({r["scenario"] for r in rows})
     # Figure + Agg canvas rather than pyplot: no global backend state, safe in any process.
     figure = Figure(figsize=(5.0, 3.6), dpi=150, layout="constrained")
     FigureCanvasAgg(figure)
     ax = figure.add_subplot()
-    markers = "osD^v<>ph*"
+    # Marker and line style as well as colour: lines that coincide still tell apart.
+    markers, styles = "osD^v<>ph*", ("-", "--", "-.", ":")
     for i, (label, (x, y)) in enumerate(sorted(lines.items())):
         text = ", ".join(_label(n, v) for n, v in label) or "speed"
-        ax.plot(x, y, marker=markers[i % len(markers)], label=text)
+        ax.plot(x, y, marker=markers[i % len(markers)], linestyle=styles[i % len(styles)], label=text)
     if failed_hz:
         # x in data, y in axes units: on the bottom edge whatever the speeds' range.
         ax.plot(failed_hz, [0.0] * len(failed_hz), linestyle="", marker="x", color="red", markersize=8,
                 clip_on=False, transform=ax.get_xaxis_transform(), label="failed")  # fmt: skip
     _paper_speeds(ax, scenarios)
-    if len(scenarios) == 1 and not param_columns(reader.fieldnames or []):
+    if len(scenarios) == 1 and not names:
         band = default_design_band(scenarios[0], rows)
         if band:
             x = sorted(band)
@@ -103,9 +155,16 @@ def plot_sweep(csv_path, png_path=None, *, log_x: bool | None = None) -> Path:
         ax.set_xticks(sorted(set(frequencies)))
         ax.xaxis.set_major_formatter(ScalarFormatter())
         ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("frequency (Hz)")
+    ax.set_xlabel("gait frequency (Hz)")
     ax.set_ylabel("speed (mm/s)")
-    ax.set_title(", ".join(scenarios) or "no finished points", fontsize=9)
+    title = ", ".join(scenarios) or "no finished points"
+    if len(scenarios) == 1:
+        title += ": speed against gait frequency"
+        if _of_default_design(scenarios[0], rows, names):
+            from bistable_robot.design import calibrated_design
+
+            title += f", design {calibrated_design().digest[:8]}"
+    ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
@@ -125,7 +184,6 @@ def default_design_band(scenario: str, rows: list[dict], source=None) -> dict[fl
 
     from bistable_robot.design import calibrated_design
     from bistable_robot.provenance import package_digest
-    from bistable_robot.sweep_store import run_key
 
     if source is None:
         source = resources.files("bistable_robot").joinpath("data", SPEED_BANDS_FILE)
@@ -135,13 +193,24 @@ def default_design_band(scenario: str, rows: list[dict], source=None) -> dict[fl
     current = (package_digest(), calibrated_design().digest)
     if (record["code_sha256"], record["design_sha256"]) != current or scenario not in record["bands"]:
         return {}
+    if not _of_default_design(scenario, rows, []):  # another design, or rows made by other code
+        return {}
+    return {float(f): tuple(b) for f, b in record["bands"][scenario].items()}
+
+
+def _of_default_design(scenario: str, rows: list[dict], names: list[str]) -> bool:
+    """Whether every row (cell text) of a sweep of ``scenario`` over the parameters ``names`` has
+    the ``run_key`` of the calibrated design under this code (an empty sweep has not)."""
+    from bistable_robot.sweep_store import run_key
+
     for r in rows:
         # A row's key holds the cycles asked for: a count, or "auto" (its column then says how
         # many ran).
         asked = ["auto", *([int(r["cycles"])] if str(r.get("cycles") or "").isdigit() else [])]
-        if r.get("run_key") not in {run_key(scenario, r["frequency_hz"], {}, c) for c in asked}:
-            return {}
-    return {float(f): tuple(b) for f, b in record["bands"][scenario].items()}
+        params = {n: r[n] for n in names}
+        if r.get("run_key") not in {run_key(scenario, r["frequency_hz"], params, c) for c in asked}:
+            return False
+    return bool(rows)
 
 
 PAPER_SPEEDS = {
@@ -172,7 +241,16 @@ def _paper_speeds(ax, scenarios: list[str]) -> None:
 
 
 def _label(name: str, text: str) -> str:
-    """Legend text of one parameter value; the bias in mm, as the paper's h."""
+    """Legend text of one parameter value: lengths in mm (the bias as the paper's h), numbers
+    to 6 significant digits so that a value read back from the CSV shows no float noise."""
     if name == "bias_m":
         return f"h = {float(text) * 1e3:g} mm"
-    return f"{name} = {text}" if name else text
+    if not name:
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        return f"{name} = {text}"
+    if name.endswith("_m"):
+        return f"{name.rsplit('.', 1)[-1]} = {value * 1e3:g} mm"
+    return f"{name} = {value:g}"

@@ -26,6 +26,7 @@ RESULT_COLUMNS = (
     "speed_mm_s",
     "stride_mm",
     "shuttle_stroke_mm",
+    "switched",
     "crossed",
     "touched_ceiling",
     "slid_back",
@@ -40,15 +41,17 @@ RESULT_COLUMNS = (
     "wall_s",
     "run_key",
 )
-"""Columns after the parameters. Scene-specific results (``crossed``/``touched_ceiling`` of the
-gap scene, ``slid_back``/``max_slip_mm`` of the vertical ones) are empty elsewhere, as are
-``fell``/``fell_at_s`` (s) where simulate() does not report falls; ``error`` is empty unless the
-point's simulation diverged; ``wall_s`` is the point's wall time (s) in its worker; ``version``
-the package version the worker ran; ``run_key`` the point's :func:`run_key`."""
+"""Columns after the parameters. ``switched``: the shuttle snapped through the links' unstable
+state and back in every summarised cycle (simulate's summary). Scene-specific results
+(``crossed``/``touched_ceiling`` of the gap scene, ``slid_back``/``max_slip_mm`` of the vertical
+ones) are empty elsewhere, as are ``fell``/``fell_at_s`` (s) where simulate() does not report
+falls; ``error`` is empty unless the point's simulation diverged; ``wall_s`` is the point's wall
+time (s) in its worker; ``version`` the package version the worker ran; ``run_key`` the point's
+:func:`run_key`."""
 
 _FLOAT_COLUMNS = {"frequency_hz", "speed_mm_s", "stride_mm", "shuttle_stroke_mm", "max_slip_mm", "timestep"}
 _FLOAT_COLUMNS |= {"wall_s", "fell_at_s"}
-_BOOL_COLUMNS = {"crossed", "touched_ceiling", "slid_back", "fell"}
+_BOOL_COLUMNS = {"switched", "crossed", "touched_ceiling", "slid_back", "fell"}
 _TEXT_COLUMNS = {"scenario", "integrator", "error", "version", "run_key"}
 
 

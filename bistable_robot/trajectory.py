@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -134,24 +135,37 @@ def read_trajectory(path) -> tuple[dict[str, np.ndarray], dict]:
     ``metadata`` is the NPZ's (summary, columns, partial); a CSV gives only the columns' units.
 
     Raises:
-        ValueError: The ending is not ``.csv``/``.npz``, or the file lacks a column of
-            :data:`COLUMNS` (it names the first missing one).
+        ValueError: One line naming the file: the ending is not ``.csv``/``.npz``, the file is
+            not a CSV of numbers under its header or not an NPZ archive, or it lacks a column of
+            :data:`COLUMNS` (the first missing one named).
     """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
         raise ValueError(f"trajectory file {str(path)!r}: the name must end in .csv or .npz")
     if suffix == ".csv":
-        with open(path) as f:
-            header = f.readline().strip().split(",")
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        table = table.reshape(-1, len(header))
+        try:
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+            # A header alone gives an empty table: its rows then have the header's length too.
+            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2).reshape(-1, len(header))
+        except ValueError as error:  # a cell not a number, rows not as long as the header, not text
+            raise ValueError(
+                f"trajectory file {str(path)!r} is not a CSV of numbers under its header, as "
+                f"`crawl --trajectory` writes ({error})"
+            ) from None
         data = {name: table[:, k] for k, name in enumerate(header)}
         metadata: dict = {"columns": [{"name": n, "unit": u, "meaning": m} for n, u, m in COLUMNS]}
     else:
-        with np.load(path, allow_pickle=False) as kept:
-            data = {name: kept[name] for name in kept.files if name != "metadata"}
-            metadata = json.loads(str(kept["metadata"])) if "metadata" in kept.files else {}
+        try:
+            with np.load(path, allow_pickle=False) as kept:
+                data = {name: kept[name] for name in kept.files if name != "metadata"}
+                metadata = json.loads(str(kept["metadata"])) if "metadata" in kept.files else {}
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile):
+            # Not numpy's message: for a file that is not a zip archive it suggests unpickling it.
+            raise ValueError(
+                f"trajectory file {str(path)!r} is not an NPZ archive (`crawl --trajectory X.npz` writes one)"
+            ) from None
     missing = [name for name in NAMES if name not in data]
     if missing:
         raise ValueError(
@@ -161,10 +175,27 @@ def read_trajectory(path) -> tuple[dict[str, np.ndarray], dict]:
     return data, metadata
 
 
+def run_title(scenario: str, frequency_hz: float, design_sha256: str | None = None) -> str:
+    """A run's title, e.g. ``horizontal-paper, 0.5 Hz gait, design 1a2b3c4d``: the scenario, the
+    gait frequency (Hz) and the first 8 hex digits of the design's digest
+    (:attr:`~bistable_robot.design.RobotDesign.digest`), if known."""
+    title = f"{scenario}, {frequency_hz:g} Hz gait"
+    return f"{title}, design {design_sha256[:8]}" if design_sha256 else title
+
+
 def default_plot_path(path) -> Path:
     """Where :func:`plot_trajectory` writes by default: beside the input, ``.png``."""
     return Path(path).with_suffix(".png")
 
+
+PAD_LINE_STYLES = (
+    {"linestyle": "-", "linewidth": 2.4, "alpha": 0.6},
+    {"linestyle": "-.", "linewidth": 1.0},
+    {"linestyle": "--", "linewidth": 1.2},
+)
+"""Line styles of the front, middle and rear pads' traces (here and under the videos,
+:class:`bistable_robot.render.Panel`): the front broad and pale under the rear's dashes, so that
+both show where they coincide, as the outer pads' do (one supply)."""
 
 FIGURE_SIZE_IN = (8.0, 11.0)
 FIGURE_DPI = 100
@@ -175,9 +206,12 @@ def plot_trajectory(path, output=None) -> Path:
     """Draw a trajectory file to a PNG: five stacked panels against time (s), units on the axes.
 
     Frame position (mm), shuttle displacement (mm), the three pad levels (-), the voltages (kV,
-    commanded dashed, reached solid) and the shuttle forces (mN: membrane, mechanism and their
+    reached, and commanded in thin dots) and the shuttle forces (mN: membrane, mechanism and their
     difference, the shuttle actuator's force). Millimetres, kilovolts and millinewtons read
-    better than SI on these scales; the file itself is in SI.
+    better than SI on these scales; the file itself is in SI. Traces that can lie on top of each
+    other differ in line style as well as colour (:data:`PAD_LINE_STYLES`; the mechanism's force
+    dashed over the membrane's, which it equals at rest). The title is :func:`run_title` of the
+    run an NPZ records; a CSV holds numbers only, so its title is the file's name.
 
     Args:
         path: A file of :func:`write_trajectory`.
@@ -203,41 +237,49 @@ def plot_trajectory(path, output=None) -> Path:
         axes[0].set_ylabel("frame x (mm)")
         axes[1].plot(t, data["shuttle_u_m"] * 1e3, color="tab:blue")
         axes[1].set_ylabel("shuttle u (mm)")
-        for pad, color in (("front", "tab:green"), ("middle", "tab:orange"), ("rear", "tab:purple")):
-            axes[2].plot(t, data[f"pad_{pad}_level"], color=color, label=pad)
+        pads = (("front", "tab:green"), ("middle", "tab:orange"), ("rear", "tab:purple"))
+        for (pad, color), style in zip(pads, PAD_LINE_STYLES, strict=True):
+            axes[2].plot(t, data[f"pad_{pad}_level"], color=color, label=pad, **style)
         axes[2].set_ylabel("pad level (-)")
         axes[2].legend(loc="upper right", fontsize="small", ncol=3)
+        solid = {"linestyle": "-", "linewidth": 1.2}
         voltages = (
-            ("sector_i", "tab:red", "sector I"),
-            ("sector_ii", "tab:blue", "sector II"),
-            ("pad_front", "tab:green", "front pad"),
-            ("pad_middle", "tab:orange", "middle pad"),
-            ("pad_rear", "tab:purple", "rear pad"),
+            ("sector_i", "tab:red", "sector I", solid),
+            ("sector_ii", "tab:blue", "sector II", {"linestyle": "--", "linewidth": 1.2}),
+            *(
+                (f"pad_{pad}", color, f"{pad} pad", style)
+                for (pad, color), style in zip(pads, PAD_LINE_STYLES, strict=True)
+            ),
         )
-        for name, color, label in voltages:
-            axes[3].plot(t, data[f"{name}_actual_v"] * 1e-3, color=color, label=label)
-            axes[3].plot(t, data[f"{name}_commanded_v"] * 1e-3, color=color, linestyle="--", linewidth=0.8)
+        for name, color, label, style in voltages:
+            axes[3].plot(t, data[f"{name}_actual_v"] * 1e-3, color=color, label=label, **style)
+            axes[3].plot(t, data[f"{name}_commanded_v"] * 1e-3, color=color, linestyle=":", linewidth=0.8)
         axes[3].set_ylabel("voltage (kV)")
         axes[3].legend(
             loc="upper right",
             fontsize="small",
-            ncol=3,
+            ncol=5,
             framealpha=0.7,
-            title="solid reached, dashed commanded",
+            title="reached; commanded in thin dots",
         )
         membrane, links = data["membrane_force_n"] * 1e3, data["mechanism_force_n"] * 1e3
-        axes[4].plot(t, membrane, color="tab:red", label="membrane F_D")
-        axes[4].plot(t, links, color="tab:blue", label="mechanism F_M")
+        axes[4].plot(t, membrane, color="tab:red", linewidth=2.0, alpha=0.7, label="membrane F_D")
+        axes[4].plot(t, links, color="tab:blue", linestyle="--", label="mechanism F_M")
         axes[4].plot(t, membrane - links, color="black", linewidth=0.8, label="F_D - F_M")
         axes[4].set_ylabel("force on shuttle (mN)")
         axes[4].legend(loc="upper right", fontsize="small", ncol=3)
         axes[4].set_xlabel("time (s)")
         for ax in axes:
             ax.grid(True, alpha=0.3)
+        for ax in axes[2:]:  # room above the data for the legends, which would hide their peaks
+            low, high = ax.get_ylim()
+            ax.set_ylim(low, high + 0.45 * (high - low))
         summary = metadata.get("summary") or {}
         title = Path(path).name
         if summary.get("scenario"):
-            title = f"{summary['scenario']} at {summary.get('frequency_hz', math.nan):g} Hz ({title})"
+            title = run_title(
+                summary["scenario"], summary.get("frequency_hz", math.nan), summary.get("design_sha256")
+            )
         if metadata.get("partial"):
             title += ": partial, the run failed"
         fig.suptitle(title)
@@ -246,3 +288,59 @@ def plot_trajectory(path, output=None) -> Path:
     finally:
         plt.close(fig)
     return output
+
+
+PLOT_ACCEPTS = (
+    "plot draws a trajectory (.csv or .npz of `bistable-robot crawl --trajectory`) or a sweep CSV "
+    "(`bistable-robot sweep -o`)"
+)
+
+
+def plot_file(path, output=None) -> Path:
+    """Draw a result file to a PNG, whichever of the two it is: a trajectory (:func:`plot_trajectory`)
+    or a sweep CSV (:func:`bistable_robot.sweep_plot.plot_sweep`: speed against gait frequency),
+    a CSV told apart by its header (``time_s``, or the sweep's ``scenario``, ``frequency_hz`` and
+    ``speed_mm_s``).
+
+    Args:
+        path: The file.
+        output: The PNG; default :func:`default_plot_path`. Its folder must exist.
+
+    Returns:
+        The PNG's path.
+
+    Raises:
+        ValueError: One line naming the file, what kind of file it is and what ``plot`` accepts
+            (:data:`PLOT_ACCEPTS`); or naming ``-o`` if that is not a writable ``.png``.
+    """
+    from bistable_robot.sweep_plot import SWEEP_COLUMNS, plot_sweep
+
+    path = Path(path)
+    output = default_plot_path(path) if output is None else Path(output)
+    if output.suffix.lower() != ".png":
+        raise ValueError(f"-o {str(output)!r}: the figure is a PNG; give a name ending in .png")
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise ValueError(f"FILE {str(path)!r} {what}; {PLOT_ACCEPTS}")
+    suffix = path.suffix.lower()
+    if suffix not in SUFFIXES:
+        kind = f"a {suffix} file" if suffix else "a file with no ending"
+        raise ValueError(f"FILE {str(path)!r} is {kind}; {PLOT_ACCEPTS}")
+    if suffix == ".csv":
+        try:
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+        except UnicodeDecodeError:
+            raise ValueError(f"FILE {str(path)!r} is named .csv but is not text; {PLOT_ACCEPTS}") from None
+        if "time_s" not in header:
+            if all(c in header for c in SWEEP_COLUMNS):
+                check_writable(output, "-o")
+                return plot_sweep(path, output)
+            shown = ", ".join(header[:6]) + (", ..." if len(header) > 6 else "")
+            what = f"a CSV with the columns {shown}" if any(header) else "an empty file"
+            lacks = ", ".join(c for c in SWEEP_COLUMNS if c not in header)
+            raise ValueError(
+                f"FILE {str(path)!r} is {what}: neither a trajectory (no column 'time_s') nor a sweep "
+                f"(no {lacks}); {PLOT_ACCEPTS}"
+            )
+    return plot_trajectory(path, output)

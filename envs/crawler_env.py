@@ -24,6 +24,7 @@ from bistable_robot.design import RobotDesign
 from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
 from bistable_robot.gl_backend import choose_gl_backend, viewer_unavailable_reason
+from bistable_robot.render import CAMERAS as RENDER_CAMERAS
 from bistable_robot.scenes import SimSettings, run_inputs
 from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
     ACTUATOR_REFERENCE_V,
@@ -65,9 +66,14 @@ OBSERVATION_NAMES = (
     "phase_cos",
 )
 
+RENDER_SPEED_M_S = 4e-3
+"""Speed (m/s) an "rgb_array" episode's ruler (and the ``fixed`` and ``top`` cameras) make room
+for over ``max_episode_seconds`` (20 s if None): above the model's fastest gait, 3.3 mm/s."""
+
 MAX_SPEED_M_S = 10.0
-"""Speed (m/s) of the frame or the shuttle above which the state counts as diverged: five times
-the fastest shuttle snap measured under the gait (1.8 m/s)."""
+"""Speed (m/s) of the frame or the shuttle above which the state counts as diverged: far above
+what a gait drives them to (a run's ``frame_vx_m_s`` and ``shuttle_du_m_s`` show its speeds), so
+that only a diverging state passes it."""
 
 
 class CrawlerEnv(MujocoEnv):
@@ -76,11 +82,11 @@ class CrawlerEnv(MujocoEnv):
     **Action** (``Box([0, 1]^4, float32)``): the four voltages scaled by
     :data:`ACTION_SCALE_V`: ``[V_A1 / 4 kV, V_A2 / 4 kV, V_P1,3 / 2.5 kV, V_P2 / 2.5 kV]``
     (Sector I, Sector II, outer pads, middle pad). Pad adhesion goes as ``(V / 2.5 kV)^2``,
-    so action 1 on a pad is its steady level 1 (1.22 N). The pad action stops at 2.5 kV although
-    the pad law takes up to ``pads.max_voltage_v`` (5 kV): 2.5 kV is the highest voltage the
-    paper tested (Fig. 8), and above it the ``V^2`` law is an untested extrapolation. Actions
-    outside [0, 1] are clipped (the energy cost uses the clipped action). Held constant over one
-    control period.
+    so action 1 on a pad is its steady level 1 (``pads.ea_force_at_reference_n`` of adhesion).
+    The pad action stops at 2.5 kV although the pad law takes up to ``pads.max_voltage_v``
+    (5 kV): 2.5 kV is the highest voltage the paper tested (Fig. 8), and above it the ``V^2``
+    law is an untested extrapolation. Actions outside [0, 1] are clipped (the energy cost uses
+    the clipped action). Held constant over one control period.
 
     **Observation** (``Box``, float64, 9 values), what a controller on the real robot could
     measure (encoder/camera on the frame and shuttle, pad charge from its drive current, its
@@ -100,17 +106,18 @@ class CrawlerEnv(MujocoEnv):
 
     Bounds are true bounds or none: pad levels in [0, 4] (the actuators' clamped ``actrange``)
     and the phase in [-1, 1]; positions and speeds are unbounded (inf), because nothing holds
-    them exactly: the shuttle's stops are soft joint limits that a snap overshoots (by up to
-    about 1 mm under random voltages), and an observation past the substrate's edge or
-    :data:`MAX_SPEED_M_S` is the one that ends the episode.
+    them exactly: the shuttle's stops are soft joint limits that a snap overshoots, and an
+    observation past the substrate's edge or :data:`MAX_SPEED_M_S` is the one that ends the
+    episode.
 
     **Reward** per step = ``reward_progress + reward_energy`` with
     ``reward_progress`` = advance of the frame along +x during the step (mm), so an episode's
     return of progress is the distance crawled (mm), whatever the control period; and
     ``reward_energy = -energy_cost_weight * sum(action**2) * dt`` (dt in s), a voltage-squared
     (electrostatic energy: DEA and pads are capacitors) cost; the Fig. 9c gait holds two of
-    the four at 1, costing ``2 * energy_cost_weight`` per second, against about 1.7 mm/s of
-    progress at 0.5 Hz on paper (measured with :class:`~bistable_robot.envs.reference_policy.GaitPolicy`).
+    the four at 1, costing ``2 * energy_cost_weight`` per second, against the gait's crawl speed in
+    progress (:class:`~bistable_robot.envs.reference_policy.GaitPolicy` steps the simulator's own
+    gait run: its speeds are in ``docs/crawl_report.md``, written by ``scripts/crawl_report.py``).
 
     **Info** (reset and step): ``reward_progress`` (mm), ``reward_energy``, ``x_position`` (m),
     ``x_velocity`` (m/s), ``shuttle_u`` (m), ``time_s`` (s), ``diverged``, ``off_substrate``,
@@ -122,10 +129,10 @@ class CrawlerEnv(MujocoEnv):
     why in ``info["off_substrate_reason"]``): the frame's height leaves +-:data:`MAX_HEIGHT_M`
     of the home pose, it tilts beyond :data:`MAX_TILT_RAD`, its centre leaves the substrate, or
     on a wall it drops :data:`MAX_DROP_M` below its highest point; a climber with no pad
-    adhering slides down the wall at about g and ends this way after about 45 ms. Or the
-    simulation diverges (a :class:`~bistable_robot.errors.SimulationError`
-    or a ValueError from the actuator callbacks, a MuJoCo warning, a non-finite state or a
-    speed beyond :data:`MAX_SPEED_M_S`), in which case
+    adhering slides down the wall and ends this way (falling at g, after
+    ``sqrt(2 MAX_DROP_M / g)``). Or the simulation diverges (a
+    :class:`~bistable_robot.errors.SimulationError` or a ValueError from the actuator callbacks,
+    a MuJoCo warning, a non-finite state or a speed beyond :data:`MAX_SPEED_M_S`), in which case
     ``info["diverged"]`` is True, ``info["error"]`` says why, the observation is the last valid
     one and ``reward_progress`` is 0; reset before stepping on. **Truncation** once the
     episode time reaches ``max_episode_seconds``, whatever the control period (the registered
@@ -151,7 +158,13 @@ class CrawlerEnv(MujocoEnv):
         phase_frequency_hz: ``f_ref`` of the phase clock in the observation (Hz).
         render_mode: None, "rgb_array" or "depth_array" (offscreen), or "human": MuJoCo's
             interactive viewer (``mujoco.viewer.launch_passive``), synced after every step and
-            reset and paced to real time. MuJoCo reads its GL backend once, at ``import
+            reset and paced to real time. "rgb_array" frames are drawn by the renderer of
+            ``bistable-robot render`` (:class:`bistable_robot.render.FrameRenderer`: the links as
+            solved, the sectors and pads coloured by their state, the ruler, the labels, the
+            colour key and the text, the gait phase read from the observation's clock), without
+            shadows or reflections (``--plain``); the ruler and the ``fixed`` and ``top`` cameras
+            make room for an episode crawled at :data:`RENDER_SPEED_M_S`. "depth_array" is
+            MuJoCo's depth buffer of the bare model. MuJoCo reads its GL backend once, at ``import
             mujoco``; ``import bistable_robot`` picks osmesa (or egl) on a headless machine
             first, and a process that imported ``mujoco`` before with a backend that cannot
             render gets a RuntimeError here. "human" needs a display and an on-screen backend:
@@ -160,7 +173,8 @@ class CrawlerEnv(MujocoEnv):
             which, and an instance's ``metadata["render_modes"]`` leaves "human" out.
         width, height: Frame size (pixels).
         camera_name: A camera of the model: "track" (follows the robot from above and
-            behind) or "side"; the gap scene adds "gap_side".
+            behind) or "side"; the gap scene adds "gap_side". For "rgb_array" also one of
+            :data:`bistable_robot.render.CAMERAS` ("top", "fixed", "follow").
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}  # noqa: RUF012
@@ -206,6 +220,7 @@ class CrawlerEnv(MujocoEnv):
         self.energy_cost_weight = float(energy_cost_weight)
         self.phase_frequency_hz = float(phase_frequency_hz)
         self.max_episode_seconds = max_episode_seconds
+        self._picture = None  # the rgb_array renderer, made at the first frame (solving the links' shapes)
         # The Simulator is built before MujocoEnv.__init__ because its timestep (the scene's
         # unless overridden) fixes frame_skip, which MujocoEnv needs as an argument;
         # _initialize_simulation (called by MujocoEnv.__init__) then hands its model over.
@@ -229,6 +244,13 @@ class CrawlerEnv(MujocoEnv):
                 "render_modes": modes,
                 "render_fps": round(1.0 / (frame_skip * dt)),
             }
+            scene_cameras = [self.sim.model.camera(i).name for i in range(self.sim.model.ncam)]
+            allowed = [*RENDER_CAMERAS, *scene_cameras] if render_mode == "rgb_array" else scene_cameras
+            if render_mode is not None and render_mode != "human" and camera_name not in allowed:
+                raise ValueError(
+                    f"camera_name={camera_name!r} for render_mode={render_mode!r}; allowed: {allowed}"
+                )
+            self._camera = camera_name
             super().__init__(
                 str(scene_path(scenario)),
                 frame_skip,
@@ -236,7 +258,8 @@ class CrawlerEnv(MujocoEnv):
                 render_mode=render_mode,
                 width=width,
                 height=height,
-                camera_name=camera_name,
+                # gymnasium's renderer (depth_array) knows only the model's cameras.
+                camera_name=camera_name if camera_name in scene_cameras else None,
             )
         except BaseException:
             self.sim.close()  # leave no callbacks registered behind a failed constructor
@@ -305,20 +328,46 @@ class CrawlerEnv(MujocoEnv):
         return self._info(progress=0.0, energy=0.0, diverged=False, off_substrate=None)
 
     def render(self):
-        """The frame of ``render_mode``: an (height, width, 3) uint8 image, or an (height, width)
-        float32 depth map (MuJoCo's normalised depth buffer, 0 near, 1 far); in "human" mode the
-        viewer window is updated (opened at the first call) and None returned."""
+        """The frame of ``render_mode``: an (height, width, 3) uint8 image drawn as
+        ``bistable-robot render`` draws it, or an (height, width) float32 depth map (MuJoCo's
+        normalised depth buffer, 0 near, 1 far); in "human" mode the viewer window is updated
+        (opened at the first call) and None returned."""
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; make the env with render_mode set")
             return None
         if self.render_mode == "human":
             self._render_human()
             return None
+        if self.render_mode == "rgb_array":
+            return self._render_rgb()
         # gymnasium's MujocoRenderer makes its GL context current only when it holds two
         # viewers: with two envs rendering in one process, each render would otherwise draw
         # into the context of whichever was made or used last (measured: blank frames).
         self.mujoco_renderer._get_viewer(self.render_mode).make_context_current()
         return self.mujoco_renderer.render(self.render_mode)
+
+    def _render_rgb(self) -> np.ndarray:
+        """The present state as :class:`~bistable_robot.render.FrameRenderer` draws it, with its
+        text: the phase of the observation's clock, the pads commanded on by the last action."""
+        self._require_open()
+        if self._picture is None:
+            from bistable_robot.render import FrameRenderer
+
+            travel = RENDER_SPEED_M_S * (self.max_episode_seconds or 20.0)
+            # plain (`render --plain`): no shadows or reflections, 3 times faster under OSMesa
+            # (35 against 107 ms a 320 x 240 frame) and no washed-out floor.
+            self._picture = FrameRenderer(
+                self.sim,
+                width=self.width,
+                height=self.height,
+                camera=self._camera,
+                plain=True,
+                travel_m=travel,
+            )
+        pads = (self.model.actuator(f"pad_{name}_adhesion").id for name in ("front", "middle", "rear"))
+        commanded = tuple(bool(self.data.ctrl[i] > 0.0) for i in pads)
+        phase = (self.data.time * self.phase_frequency_hz) % 1.0
+        return self._picture.render(self._picture.overlay_lines(phase, commanded))
 
     _viewer = None  # the passive viewer of render_mode "human", opened at the first render
     _viewer_clock = None  # (wall time, sim time) the real-time pacing counts from
@@ -460,5 +509,8 @@ class CrawlerEnv(MujocoEnv):
         if renderer is not None:
             renderer.close()
             self.mujoco_renderer = None
+        if getattr(self, "_picture", None) is not None:
+            self._picture.close()
+            self._picture = None
         if self.sim is not None:
             self.sim.close()

@@ -124,7 +124,8 @@ def markdown(record: dict, default: list[dict]) -> str:
         fitted = case["design_changes"]
         release = fitted.get("pads.release_time_s")
         release = f"{release:.4g} s" if case["crawl_fitted"] else "not reachable: the default's kept"
-        lines.append(head + f"| {fitted['mechanism.link_width_m'] * 1e3:.4f} mm | {release} |")
+        width = RobotDesign().replace(fitted).mechanism.effective_link_width_m
+        lines.append(head + f"| {width * 1e3:.4f} mm | {release} |")
     unfitted = [c for c in cases if not c["fitted"]]
     if unfitted:
         lines += ["", "Strokes found where no link width meets the paper's 4.35 mm:", ""]

@@ -55,10 +55,9 @@ def compute() -> dict:
     speed = paper.number("speed_horizontal_paper_1hz").si
     body_lengths = [speed / rate for rate in BODY_LENGTHS_PER_S]
     width_from_body = max(0.5 * (max(body_lengths) - inner), 1e-5)
-    drawn = dataclasses.replace(params, link_width_m=0.6e-3)  # the cut part's mass, not the fitted width
     width_from_mass = frame.rail_width_for_mass_m(
         design.bodies.robot_mass_kg,
-        drawn,
+        params,  # the drawn links: the cut part's mass
         membrane,
         inner_length_m=inner,
         shuttle_length_m=design.actuator.shuttle_length_m,

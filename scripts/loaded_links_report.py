@@ -58,11 +58,18 @@ def _figures():
 CLOSEST_SCAN_M = np.linspace(0.1e-3, 0.6e-3, 51)
 
 
+def _at_width(design: RobotDesign, bias: float, width: float) -> bidea.BiDEA:
+    """The Bi-DEA of ``design`` with bias ``bias`` (m) whose links bend with ``width`` (m)."""
+    return design.replace(
+        {"mechanism.bias_m": bias, "mechanism.link_width_m": width, "mechanism.kerf_loss_m": 0.0}
+    ).bidea()
+
+
 def _closest_width(design: RobotDesign, bias: float, stroke: float) -> tuple[float, float]:
     """The scanned link width whose 4 kV stroke comes closest to ``stroke`` (m), and that stroke."""
     strokes = []
     for width in CLOSEST_SCAN_M:
-        device = design.replace({"mechanism.bias_m": bias, "mechanism.link_width_m": float(width)}).bidea()
+        device = _at_width(design, bias, float(width))
         strokes.append(bidea.step_stroke(device, 4000.0))
     best = int(np.argmin(np.abs(np.array(strokes) - stroke)))
     return float(CLOSEST_SCAN_M[best]), strokes[best]
@@ -83,7 +90,7 @@ def _stroke_accounting(design: RobotDesign) -> dict:
             entry |= {"why": str(error), "closest_stroke_m": closest}
         at_width = {}
         for other, (h, _) in STROKES.items():
-            device = design.replace({"mechanism.bias_m": h, "mechanism.link_width_m": width}).bidea()
+            device = _at_width(design, h, width)
             force, where = bidea.max_output_force(device, 4000.0, points=201)
             at_width[other] = {
                 "stroke_m": bidea.step_stroke(device, 4000.0),
@@ -153,7 +160,7 @@ def _release_line(fit: dict) -> str:
 
 def _summary(record: dict) -> str:
     """The prose above the table: what was fitted, what each stroke needs, how a crawl ends."""
-    width = record["design_changes"].get("mechanism.link_width_m")
+    width = RobotDesign().replace(record["design_changes"]).mechanism.effective_link_width_m
     lines = [
         "# The membrane on the links: fitted, benched, beside the default model",
         "",

@@ -14,6 +14,7 @@ from bistable_robot.elastomer import Elastomer
 from bistable_robot.gait import Gait
 from bistable_robot.mechanism import MechanismLookup, MechanismParams, mechanism_force
 from bistable_robot.pad import PadParams
+from bistable_robot.scenes import run_inputs
 from bistable_robot.simulator import Simulator, simulate
 
 NAN, INF = float("nan"), float("inf")
@@ -32,8 +33,11 @@ API_CASES = [
     ("elastomer negative modulus", lambda: Elastomer(shear_modulus_a_pa=-1.0), ["shear_modulus_a_pa"]),
     ("geometry nan width", lambda: DEAGeometry(electrode_width_m=NAN), ["electrode_width_m"]),
     ("gait zero frequency", lambda: Gait(frequency_hz=0.0), ["frequency_hz", "allowed"]),
-    ("gait voltage beyond the drive", lambda: Gait(frequency_hz=1.0, actuator_voltage_v=9000.0),
-     ["actuator_voltage_v", "9000", "allowed"]),
+    ("gait voltage negative", lambda: Gait(frequency_hz=1.0, actuator_voltage_v=-1.0),
+     ["actuator_voltage_v", "-1", ">= 0"]),
+    ("gait voltage beyond the drive", lambda: run_inputs("horizontal-paper", frequency=1.0,
+                                                         overrides={"actuator_voltage_v": 12e3}),
+     ["actuator_voltage_v", "12000", "max_sector_voltage_v, 10000 V", "drive.max_output_voltage_v"]),
     ("gait pad voltage beyond breakdown", lambda: Gait(frequency_hz=1.0, pad_voltage_v=6000.0),
      ["pad_voltage_v", "allowed"]),
     ("gait delay longer than a step", lambda: Gait(frequency_hz=4.0, actuator_delay_s=0.2),
@@ -121,6 +125,16 @@ CLI_CASES = [
     ["validate", "--ids", "speed_everything"],
     ["forces", "-o", "forces_is_a_file/out"],
     ["no-such-command"],
+    # Units: a bare number read in the flag's unit that is surely another's, a wrong unit, a
+    # flag and --set naming one field, a misspelt name.
+    ["bidea", "--voltage", "4000"],
+    ["mechanism", "--bias", "0.004"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--timestep", "1kV"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--set", "link_width_m=4kV"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--set", "link_widht_m=1"],
+    ["crawl", "--scenario", HP, "--frequency", "1", "--bias", "4", "--set", "bias_m=4mm"],
+    ["bidea", "--bias", "4", "--set", "bias_m=4mm"],
+    ["mechanism", "--set", "timestep=1e-4"],
 ]
 
 
@@ -142,12 +156,13 @@ def test_cli_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatc
 # (argv, a regex the one line must match).
 CLI_MESSAGE_CASES = [
     (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "0.004"],
-     r"--bias: '0\.004' mm is far below any bi-stable bias .*--bias takes millimetres"),
+     r"--bias: 0\.004 mm is far below any bi-stable bias .*a bare number is mm: did you mean 0\.004m \(4 mm\)\?$"),
     (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "0.5"],
      r"bias_m=0\.0005 m: the mechanism is not bi-stable; with these links bias_m must be in \[0\.000\d+, 0\.021\) m"),
     (["crawl", "--scenario", HP, "--frequency", "0.5", "--bias", "1"],
      r"bias_m=0\.001 m: the mechanism never resists with 0\.5 N past its stable states .* bias_m must be in \[0\.001\d*, 0\.021\) m"),
-    (["mechanism", "--bias", "0.004"], r"--bias: '0\.004' mm is far below any bi-stable bias"),
+    (["mechanism", "--bias", "0.004"], r"--bias: 0\.004 mm is far below any bi-stable bias"),
+    (["bidea", "--voltage", "4000"], r"--voltage: 4000 kV is far above .*did you mean 4000V \(4 kV\)\?$"),
     (["crawl", "--scenario", HP, "--frequency", "0.5", "--set", "reverse=yes"],
      r"^error: reverse='yes' must be true or false$"),
     (["crawl", "--scenario", HP, "--frequency", "0.5", "--set", "reverse=2"],
@@ -188,8 +203,8 @@ CONTROLLER_CASES = [
     ("three numbers", _returns((0.0, 4000.0, 2500.0)), r"controller returned \(0\.0, 4000\.0, 2500\.0\) at t=0 s"),
     ("words", _returns("on"), r"controller returned 'on' at t=0 s"),
     ("nan", _returns((0.0, NAN, 0.0, 0.0)), r"controller returned \(0\.0, nan, 0\.0, 0\.0\) at t=0 s"),
-    ("beyond the drive", _returns(np.array([0.0, 5000.0, 0.0, 0.0])),
-     r"controller returned array\(\[   0\., 5000\.,    0\.,    0\.\]\) at t=0 s: sector_ii=5000\.0 V is outside the allowed range \[0, 4000\] V"),
+    ("beyond the drive", _returns(np.array([0.0, 11000.0, 0.0, 0.0])),
+     r"controller returned array\(\[    0\., 11000\.,     0\.,     0\.\]\) at t=0 s: sector_ii=11000\.0 V is outside the allowed range \[0, 10000\] V"),
     ("a bool", _returns((True, 0.0, 0.0, 0.0)), r"controller returned \(True, 0\.0, 0\.0, 0\.0\)"),
 ]  # fmt: skip
 

@@ -68,17 +68,18 @@ def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys
     report = json.loads(capsys.readouterr().out)  # stdout is the JSON alone
     print(f"calibrate --bench, 15-point drag curve: {elapsed:.1f} s")
     fitted = load_design(out, base=base)
-    assert set(fitted.changes_from(base)) == {"mechanism.link_width_m"}
-    e_w3 = fitted.mechanism.youngs_modulus_pa * fitted.mechanism.link_width_m**3
+    # The drawn width stays the base's 0.6 mm; the loss makes it bend as the true 0.35 mm.
+    assert set(fitted.changes_from(base)) == {"mechanism.kerf_loss_m"}
+    e_w3 = fitted.mechanism.youngs_modulus_pa * fitted.mechanism.effective_link_width_m**3
     true_e_w3 = params.youngs_modulus_pa * true_width**3
     print(f"E w^3 fitted / true - 1 = {e_w3 / true_e_w3 - 1:+.1e}")
     assert e_w3 == pytest.approx(true_e_w3, rel=0.01)
     (fit,) = report["fitted"]
-    assert fit["path"] == "mechanism.link_width_m" and fit["test"] == "mechanism_drag"
+    assert fit["path"] == "mechanism.kerf_loss_m" and fit["test"] == "mechanism_drag"
     assert "identifies E w^3; w fitted at E = 2e+09 Pa" in fit["note"]
     assert fit["note"].endswith("fitted to drag.csv rows 1-15")
     assert fit["rms_residual"] < 1e-3
-    assert set(report["left_at_base"]) == set(calibration.fittable_fields()) - {"mechanism.link_width_m"}
+    assert set(report["left_at_base"]) == set(calibration.fittable_fields()) - {"mechanism.kerf_loss_m"}
 
 
 def pad_law(voltage_v, mu, ea_force_n):
@@ -111,7 +112,7 @@ def test_pad_rows_fit_only_the_pad_fields(tmp_path, capsys):
         "actuator.electrode_width_m",
         "membrane.shear_modulus_a_pa",
         "substrates.acrylic_friction_coefficient",
-        "mechanism.link_width_m",
+        "mechanism.kerf_loss_m",
         "pads.release_time_s",
     }
     assert [r.role for r in report.rows[:2]] == [
@@ -148,7 +149,7 @@ def test_drag_rows_fit_the_width_and_bidea_rows_are_a_check():
         for x, f in zip(d, force, strict=True)
     ]
     design, report = calibrate(RobotDesign(), [*rows, *(r for r in PAPER_BENCH if r.test == "bidea_stroke")])
-    assert design.mechanism.link_width_m == pytest.approx(width, rel=1e-6)
+    assert design.mechanism.effective_link_width_m == pytest.approx(width, rel=1e-6)
     assert report.rows[-1].role == "check" and math.isfinite(report.rows[-1].residual)
     assert any("bidea_stroke residuals are a check" in note for note in report.notes)
 
@@ -252,7 +253,7 @@ def test_a_bidea_stroke_just_below_the_snap_threshold_is_found():
     target = number("bidea_stroke_4kv_h4.5").si
     row = BenchRow("bidea_stroke", bias_m=4.5e-3, voltage_v=4000.0, displacement_m=target)
     design, _ = calibrate(RobotDesign(), [*rows, row])
-    width = design.mechanism.link_width_m
+    width = design.mechanism.effective_link_width_m
     assert 0.30e-3 < width < 0.311e-3
     actuator = design.replace({"mechanism.bias_m": 4.5e-3}).bidea()
     assert bidea.step_stroke(actuator, 4000.0) == pytest.approx(target, rel=1e-6)

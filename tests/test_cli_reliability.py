@@ -274,6 +274,32 @@ def test_validate_json_to_stdout_is_json_alone_and_the_table_goes_to_stderr(caps
     assert validation.format_table(CANNED) in err
 
 
+def test_validate_draws_no_progress_bar_off_a_terminal(capsys, canned_validate):
+    # tqdm's disable=None: stderr here is no terminal, so it carries the failures' line alone.
+    code, _, err = _run(["validate", "--allow-failures"], capsys)
+    assert (code, err) == (0, "2 of 3 validation rows failed: b_off, c_trend\n")
+
+
+@pytest.mark.parametrize(
+    ("tty", "flags", "shown"), [(False, [], False), (True, [], True), (True, ["--no-progress"], False)]
+)
+def test_the_sweep_bar_is_shown_on_a_terminal_only(tty, flags, shown, tmp_path, capsys, monkeypatch):
+    asked = []
+
+    def sweep(*args, progress, **kwargs):
+        asked.append(progress)
+        return SimpleNamespace(
+            ran=0, skipped=0, failed=0, wall_s=0.0, csv_path="s.csv", png_path="s.png", rows=[]
+        )
+
+    monkeypatch.setattr(sw, "sweep", sweep)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: tty)
+    code, _, _ = _run(
+        ["sweep", "--scenario", HP, "--frequencies", "1", *flags, "-o", str(tmp_path / "s.csv")], capsys
+    )
+    assert (code, asked) == (0, [shown])
+
+
 # --- 4, 5. bad output paths and lists: one line, exit 2, nothing written --------------------
 
 BAD_INPUT = [

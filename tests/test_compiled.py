@@ -120,7 +120,7 @@ def _failure(callback: str, shuttle_u_m: float, **overrides) -> str:
     [
         (-0.005, {}, "left the links' lookup range"),  # d = a5 + 5 mm, past the table's 5 h / 2
         (0.05, {}, "network A stretched"),  # 5 cm: the membrane's Gent locking
-        (0.0, {"breakdown_field_v_per_m": 3e7}, "the membrane breaks down"),
+        (0.0, {"breakdown_field_v_per_m": 8.5e7}, "the membrane breaks down"),  # in the stretched sector
     ],
     ids=["outside-the-table", "gent-locking", "breakdown"],
 )

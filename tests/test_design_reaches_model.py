@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from bistable_robot.design import RobotDesign, calibrated_design
-from bistable_robot.errors import SimulationError
 from bistable_robot.gait import Voltages
 from bistable_robot.simulator import Simulator
 
@@ -26,7 +25,7 @@ def _changed(path: str, value):
     if path == "mechanism.frame_inward_m":
         return 50e-6
     if path == "membrane.breakdown_field_v_per_m":
-        return 5e7  # a limit: below the 4 kV field of the run (about 8e7 V/m), so it must trip
+        return 5e7  # a limit: below the 4 kV field at rest (about 8e7 V/m), so 4 kV is refused
     if isinstance(value, bool):
         return not value
     if isinstance(value, str):
@@ -76,7 +75,8 @@ def test_changing_a_design_field_changes_the_model_or_the_run(path):
     changed = base.replace({path: _changed(path, base.get(path))})
     arrays, trajectory = _run(scenario, base)
     if path == "membrane.breakdown_field_v_per_m":
-        with pytest.raises(SimulationError, match="breakdown field"):
+        assert changed.max_sector_voltage_v == pytest.approx(5e7 * changed.membrane.prestretched_thickness_m)
+        with pytest.raises(ValueError, match=r"sector_ii=4000.0 V is outside .* max_sector_voltage_v"):
             _run(scenario, changed)
         return
     if path == "assembly.axial_stretch":  # inextensible links: refused, and said why
@@ -98,7 +98,8 @@ def test_the_builder_sets_the_designs_numbers_into_the_model():
         half = m.geom_size[m.geom("pad_front_geom").id]
         assert (2 * half[0]) ** 2 == pytest.approx(np.pi * 0.01**2, rel=1e-12)  # the disc's area
         gain = m.actuator_gainprm[m.actuator("pad_front_adhesion").id, 0]
-        assert gain == design.pads.ea_force_at_reference_n
+        # The 20 mm pad holds its area's share of the 25 mm reference pad's force.
+        assert gain == pytest.approx(design.pads.ea_force_at_reference_n * (20 / 25) ** 2, rel=1e-12)
         mu = m.pair_friction[m.pair("pad_middle_contact").id, :2]
         np.testing.assert_array_equal(mu, design.substrates.acrylic_friction_coefficient)
         ceiling = m.geom("ceiling").id
@@ -115,9 +116,9 @@ def test_a_design_file_read_back_gives_a_bit_identical_run(tmp_path):
     from bistable_robot.simulator import simulate
 
     path = tmp_path / "d.toml"
-    argv = ["design", "--set", "release_time_s=0.1234567890123", "--set", "link_width_m=2.7e-4"]
+    argv = ["design", "--set", "release_time_s=0.1234567890123", "--set", "link_width_m=6.1e-4"]
     assert main([*argv, "-o", str(path)]) == 0
-    design = calibrated_design().replace({"release_time_s": 0.1234567890123, "link_width_m": 2.7e-4})
+    design = calibrated_design().replace({"release_time_s": 0.1234567890123, "link_width_m": 6.1e-4})
     assert load_design(path) == design
     a = simulate("horizontal-paper", frequency=2.0, cycles=2, design=load_design(path))
     b = simulate("horizontal-paper", frequency=2.0, cycles=2, design=design)

@@ -101,9 +101,9 @@ def test_pad_level_follows_the_voltage_it_has_reached():
         # after one release time the level is exp(-1) of what it held plus what the bleeding
         # voltage still fed it (R C_pad / release time, 3 %, bounds that).
         assert sim.pad_voltages_v[0] == pytest.approx(
-            2500.0 * math.exp(-n * dt / drive.pad_fall_time_s), rel=1e-9
+            2500.0 * math.exp(-n * dt / drive.pad_fall_time_s()), rel=1e-9
         )
-        excess = drive.pad_fall_time_s / pad.release_time_s
+        excess = drive.pad_fall_time_s() / pad.release_time_s
         assert held * math.exp(-1) < sim.pad_levels[0] < held * math.exp(-1) * (1 + excess)
 
 

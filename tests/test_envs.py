@@ -149,6 +149,59 @@ def test_check_env_with_rendering_in_a_fresh_interpreter():
     assert out["depth"]["shape"] == [48, 64] and out["depth"]["finite"] and out["depth"]["ptp"] > 0
 
 
+RGB_MATCH = """
+import json
+from bistable_robot.render import choose_gl_backend
+choose_gl_backend()
+import gymnasium as gym
+import mujoco
+import numpy as np
+import bistable_robot.envs as benvs
+from bistable_robot.envs.crawler_env import RENDER_SPEED_M_S
+from bistable_robot.render import FrameRenderer
+from bistable_robot.simulator import Simulator
+
+out = {}
+for camera in ("track", "top"):
+    with gym.make(benvs.ENV_IDS["horizontal-paper"], render_mode="rgb_array", camera_name=camera) as env:
+        env.reset(seed=0)
+        for _ in range(30):  # 0.3 s: sector II and the outer pads charged, the middle pad off
+            env.step(np.array([0.0, 1.0, 1.0, 0.0], np.float32))
+        frame = env.render()
+        data = env.unwrapped.data
+        # The render module's frame of the same state, on a simulator of its own.
+        with Simulator("horizontal-paper") as sim:
+            for name in ("qpos", "qvel", "act", "ctrl"):
+                getattr(sim.data, name)[:] = getattr(data, name)
+            sim.data.time = data.time
+            mujoco.mj_forward(sim.model, sim.data)
+            kwargs = {"camera": camera, "plain": True, "travel_m": RENDER_SPEED_M_S * 20.0}
+            with FrameRenderer(sim, width=320, height=240, **kwargs) as picture:
+                lines = picture.overlay_lines(data.time % 1.0, (True, False, True))
+                alone = picture.render(lines)
+    out[camera] = {
+        "shape": list(frame.shape),
+        "differ": int((frame != alone).any(axis=2).sum()),
+        "most": int(np.abs(frame.astype(int) - alone).max()),
+        # The text box at the top left: black with white text, as bare MuJoCo never draws.
+        "box_black": float((frame[2:30, 2:150].max(axis=2) < 30).mean()),
+        "box_white": int((frame[2:30, 2:150].min(axis=2) > 220).sum()),
+    }
+print(json.dumps(out))
+"""
+
+
+def test_rgb_array_frames_are_the_render_modules_frames():
+    done = subprocess.run([sys.executable, "-c", RGB_MATCH], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    for camera, r in json.loads(done.stdout.strip().splitlines()[-1]).items():
+        assert r["shape"] == [240, 320, 3], camera
+        # The frame of bistable_robot.render: measured, at most 6 pixels off by 1-3 levels (the
+        # GL rounding of two renderers).
+        assert r["differ"] < 0.001 * 240 * 320 and r["most"] <= 8, (camera, r)
+        assert r["box_black"] > 0.5 and r["box_white"] > 50, camera
+
+
 def test_same_seed_and_actions_give_bit_identical_observations():
     rng = np.random.default_rng(7)
     actions = [rng.uniform(0.0, 1.0, 4).astype(np.float32) for _ in range(60)]

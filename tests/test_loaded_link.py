@@ -235,7 +235,7 @@ def test_the_stored_loaded_links_design_loads_and_puts_the_membrane_on_the_links
 
     design = load_design(Path(__file__).parents[1] / "docs" / "loaded_links" / "design.toml")
     assert design.assembly.membrane_on_links
-    assert 0.2e-3 < design.mechanism.link_width_m < 0.6e-3
+    assert 0.2e-3 < design.mechanism.effective_link_width_m < 0.6e-3
 
 
 @pytest.mark.slow  # a loaded table of a soft design, built cold

@@ -71,7 +71,7 @@ def test_two_second_video_renders_and_decodes(tmp_path):
     result = json.loads(_run(code).stdout.splitlines()[-1])
     assert result["frames"] == 20
     assert (result["width"], result["height"], result["fps"], result["seconds"]) == (160, 120, 10.0, 2.0)
-    assert result["camera"] == "fixed"
+    assert result["camera"] == "top"  # the default on the floor (render.default_camera)
     assert result["output"] == str(output)
     assert result["rendering_fps"] == pytest.approx(20 / result["wall_s"])
     assert result["draw_fps"] >= result["rendering_fps"] > 0.0
@@ -369,8 +369,124 @@ def test_video_with_panel_stacks_it_under_the_view(tmp_path):
     )
     result = json.loads(_run(code).stdout.splitlines()[-1])
     assert (result["width"], result["height"], result["panel_rows"]) == (160, 120, 60)
-    assert (result["video_width"], result["video_height"], result["camera"]) == (160, 180, "fixed")
+    assert (result["video_width"], result["video_height"], result["camera"]) == (160, 180, "top")
     frames = _decode(output)
     assert frames.shape == (5, 180, 160, 3)
     # The panel is matplotlib's white figure: its rows are mostly white, the view's are not.
     assert np.median(frames[:, 125:]) > 200
+
+
+def test_each_scene_gets_the_camera_it_reads_best_from():
+    # The gap's point is the ceiling's height over the robot, which only an oblique view shows.
+    assert render.default_camera("gap-acrylic") == "fixed"
+    for scenario in (
+        "horizontal-paper",
+        "horizontal-acrylic",
+        "vertical-acrylic",
+        "vertical-acrylic-payload",
+    ):
+        assert render.default_camera(scenario) == "top"
+    assert "top" in render.CAMERAS
+
+
+def test_panel_has_its_title_and_tells_the_coinciding_pads_apart():
+    from bistable_robot.render import Panel
+
+    panel = Panel(320, 160, seconds=1.0, u_range_mm=(-1.0, 6.0), x_range_mm=(-1.0, 5.0), title="scene, 1 Hz")
+    assert panel.figure.get_suptitle() == "scene, 1 Hz"
+    front, middle, rear = panel.lines[2:]
+    assert len({front.get_linestyle(), middle.get_linestyle(), rear.get_linestyle()}) == 3
+    assert front.get_color() != rear.get_color()
+
+
+_VIEWS = """
+import json
+from bistable_robot.render import choose_gl_backend
+choose_gl_backend()
+import numpy as np
+from bistable_robot.render import RIM_WIDTH_M, FrameRenderer
+from bistable_robot.simulator import Simulator
+
+def rim_edges(picture, image):
+    # The rim's pixels (its green, lit) and its outer corners as projected.
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    rim = (g > r + 20) & (g > b + 5) & (g < 200)
+    half = picture.shapes.frame_half_m + RIM_WIDTH_M
+    corners = np.array([(-half, half), (half, half), (half, -half), (-half, -half)])
+    cols, rows = picture.project(picture._world(corners, 1.2e-3)).T
+    # Rows and columns well inside the frame: each crosses the rim twice (left and right, top and bottom).
+    inner_rows = range(int(rows.min()) + 8, int(rows.max()) - 8)
+    inner_cols = range(int(cols.min()) + 8, int(cols.max()) - 8)
+    left = [np.nonzero(rim[k])[0].min() for k in inner_rows]
+    right = [np.nonzero(rim[k])[0].max() for k in inner_rows]
+    top = [np.nonzero(rim[:, k])[0].min() for k in inner_cols]
+    bottom = [np.nonzero(rim[:, k])[0].max() for k in inner_cols]
+    return {
+        "spread_px": [int(np.ptp(e)) for e in (left, right, top, bottom)],
+        "measured": [float(np.median(e)) for e in (left, right, top, bottom)],
+        "projected": [cols.min(), cols.max(), rows.min(), rows.max()],
+    }
+
+out = {}
+VIEWS = (("horizontal-acrylic", "top"), ("horizontal-acrylic", "fixed"), ("vertical-acrylic", "top"))
+for scenario, camera in VIEWS:
+    with Simulator(scenario) as sim:
+        with FrameRenderer(sim, width=320, height=240, camera=camera, plain=True) as picture:
+            out[f"{scenario} {camera}"] = rim_edges(picture, picture.render().astype(int))
+# The gap scene as `bistable-robot render` frames it (camera fixed, 50 mm of travel), where the
+# ceiling's label used to run off the picture's right edge.
+with Simulator("gap-acrylic") as sim, FrameRenderer(sim, width=640, height=480, travel_m=0.05) as picture:
+    image = picture.render(picture.overlay_lines(0.0, (True, False, True))).astype(int)
+    labels = []
+    for text, box in picture.labels:
+        left, top, right, bottom = (int(round(v)) for v in box)
+        r, g, b = image[max(top, 0):bottom, max(left, 0):right].transpose(2, 0, 1)
+        labels.append({
+            "text": text, "box": [left, top, right, bottom],
+            "dark": int((np.maximum(np.maximum(r, g), b) < 60).sum()),
+            "white": int((np.minimum(np.minimum(r, g), b) > 230).sum()),
+            "magenta": int(((r > 200) & (g < 150) & (b > 150)).sum()),
+            "orange": int(((r > 200) & (g > 100) & (b < 90)).sum()),
+        })
+    out["gap"] = {"camera": picture.camera, "size": [picture.width, picture.height], "labels": labels}
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def views():
+    """The frame's rim measured in three views; the labels of a gap frame, with their pixels."""
+    return json.loads(_run(_VIEWS).stdout.splitlines()[-1])
+
+
+@pytest.mark.parametrize("view", ["horizontal-acrylic top", "vertical-acrylic top"])
+def test_top_camera_draws_the_square_frame_as_a_square(views, view):
+    # Orthographic and square-on: each edge of the rim is one pixel column or row (within 1 px),
+    # where the rim is, as projected (so the labels placed by project() land right), and square.
+    edges = views[view]
+    assert max(edges["spread_px"]) <= 1, edges
+    assert np.allclose(edges["measured"], edges["projected"], atol=1.5), edges
+    left, right, top, bottom = edges["measured"]
+    assert right - left == pytest.approx(bottom - top, abs=2)
+
+
+def test_oblique_camera_draws_the_frame_as_a_trapezoid(views):
+    # The same measure fails for the perspective view: its side edges lean (the top is narrower).
+    left_spread, right_spread, _, _ = views["horizontal-acrylic fixed"]["spread_px"]
+    assert left_spread > 10 and right_spread > 10
+
+
+def test_labels_and_key_are_drawn_inside_the_picture(views):
+    gap = views["gap"]
+    width, height = gap["size"]
+    assert gap["camera"] == "fixed"
+    labels = {label["text"]: label for label in gap["labels"]}
+    assert {"key", "I", "II", "mm", "ceiling, 4.0 mm gap"} <= set(labels)
+    assert sum(text.lstrip("-").isdigit() for text in labels) >= 5  # the ruler's numbers
+    for label in gap["labels"]:
+        left, top, right, bottom = label["box"]
+        assert 0 <= left < right <= width and 0 <= top < bottom <= height, label
+        assert label["dark"] > 0, label  # black text (or the key's black ground) in its box
+    assert labels["I"]["white"] > 0 and labels["II"]["white"] > 0  # on white boxes
+    key = labels["key"]
+    assert key["white"] > 20 and key["magenta"] > 20 and key["orange"] > 20  # text, sector and pad swatches

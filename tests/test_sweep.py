@@ -237,7 +237,7 @@ def test_diverging_point_gets_an_error_row_and_the_sweep_finishes(tmp_path):
 @pytest.mark.parametrize(
     ("frequencies", "params", "match"),
     [
-        ([1.0], {"bias": [0.004]}, r"param='bias' is unknown \(did you mean 'bias_m'\?\)"),
+        ([1.0], {"bias": [0.004]}, r"param 'bias' is unknown \(did you mean 'bias_m'\?\)"),
         ([1.0, 0.0], None, r"frequency=0\.0 is not allowed"),
         ([1.0, -0.5], None, r"frequency=-0\.5 is not allowed"),
         ([float("nan")], None, r"frequency=nan is not allowed"),
@@ -335,3 +335,33 @@ def test_the_band_is_drawn_only_for_the_default_design_under_this_code(tmp_path)
     assert default_design_band("horizontal-paper", [row, changed], bands) == {}  # another design
     bands.write_text(json.dumps(record | {"code_sha256": "0" * 64}))
     assert default_design_band("horizontal-paper", [row], bands) == {}  # other code
+
+
+def test_plot_command_draws_a_sweep_csv(serial_csv, tmp_path, capsys, monkeypatch):
+    from matplotlib.axes import Axes
+    from PIL import Image
+
+    from bistable_robot.design import calibrated_design
+
+    titles = []
+    set_title = Axes.set_title
+    monkeypatch.setattr(
+        Axes, "set_title", lambda ax, text, **kw: titles.append(text) or set_title(ax, text, **kw)
+    )
+    source = tmp_path / "sweep.csv"
+    # A sweep still running (or killed mid-write) ends in a partial line: left out, as on resume.
+    source.write_text(serial_csv.read_text() + "horizontal-paper,0.")
+    assert cli.main(["plot", str(source)]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {tmp_path / 'sweep.png'}"
+    assert Image.open(tmp_path / "sweep.png").size == (750, 540)  # sweep_plot's 5 x 3.6 in at 150 dpi
+    digest = calibrated_design().digest[:8]  # its rows' run_key: the calibrated design, this code
+    assert titles == [f"{SCENARIO}: speed against gait frequency, design {digest}"]
+    # A cell that is not a number: one line naming the file, the line and the cell; exit 2.
+    header, first, *rest = serial_csv.read_text().splitlines()
+    cells = first.split(",")
+    cells[header.split(",").index("frequency_hz")] = "fast"
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join([header, ",".join(cells), *rest]) + "\n")
+    assert cli.main(["plot", str(bad)]) == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"sweep CSV {str(bad)!r}, line 2: frequency_hz='fast' is not a number" in err

@@ -164,20 +164,53 @@ def test_plot_draws_a_png_of_the_stated_size(default_run, tmp_path, capsys):
     assert Image.open(tmp_path / "other.png").size == (800, 1100)
 
 
+def test_plot_titles_the_run_and_tells_coinciding_traces_apart(default_run, tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    drawn = {}
+    save = Figure.savefig
+
+    def spy(figure, *args, **kwargs):
+        drawn["title"] = figure.get_suptitle()
+        drawn["styles"] = {line.get_label(): line.get_linestyle() for line in figure.axes[2].lines}
+        return save(figure, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    trajectory.plot_trajectory(trajectory.write_trajectory(default_run, tmp_path / "run.npz"))
+    digest = default_run.summary["design_sha256"]
+    assert drawn["title"] == f"{SCENARIO}, {FREQUENCY_HZ:g} Hz gait, design {digest[:8]}"
+    assert "run.npz" not in drawn["title"]
+    # The front and rear pads share one supply, so their levels coincide: styles differ too.
+    styles = drawn["styles"]
+    assert len({styles["front"], styles["middle"], styles["rear"]}) == 3
+    trajectory.plot_trajectory(trajectory.write_trajectory(default_run, tmp_path / "run.csv"))
+    assert drawn["title"] == "run.csv"  # a CSV records no run: its name is all there is
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["missing.csv"], "no such file"),
-        (["not_a_trajectory.csv"], "has no column 'time_s'"),
+        (["missing.csv"], "'missing.csv' does not exist"),
+        (["not_a_trajectory.csv"], "'not_a_trajectory.csv' is a CSV with the columns a, b: neither"),
         (["not_a_trajectory.csv", "-o", "x.jpg"], "ending in .png"),
+        (["picture.png"], "'picture.png' is a .png file"),
+        (["binary.csv"], "'binary.csv' is named .csv but is not text"),
+        (["words.csv"], "'words.csv' is not a CSV of numbers"),
+        (["broken.npz"], "'broken.npz' is not an NPZ archive"),
     ],
 )
 def test_plot_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, needle):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "not_a_trajectory.csv").write_text("a,b\n1,2\n")
+    (tmp_path / "picture.png").write_bytes(b"\x89PNG")
+    (tmp_path / "binary.csv").write_bytes(bytes(range(128, 256)))
+    (tmp_path / "words.csv").write_text("time_s,frame_x_m\n0,horizontal-paper\n")
+    (tmp_path / "broken.npz").write_text("not a zip archive")
     assert cli.main(["plot", *args]) == cli.EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and needle in err
+    if args[-1] != "x.jpg":  # each says what plot takes
+        assert "crawl --trajectory" in err
 
 
 def test_crawl_refuses_a_wrong_ending_before_simulating(monkeypatch, capsys):
