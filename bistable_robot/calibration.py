@@ -42,9 +42,9 @@ Fit rules, in this order (each fit uses the fields fitted before it):
 5. ``crawl_speed`` -> the pads' release time (their residual charge), which no bench of the
    paper measured and which sets how long the pad that lets go still holds (FIELD_NOTES
    section 5). Each evaluation is a crawl of the MuJoCo model (:func:`crawl_cycles` cycles,
-   the first left out) on horizontal ``substrate`` under the design's gait. One row: Brent's
-   root in :data:`RELEASE_BRACKET_S`; several: ``least_squares`` on relative residuals. Every
-   other speed stays a prediction.
+   the first left out) on horizontal ``substrate`` under the design's gait. One row: a root in
+   :data:`RELEASE_BRACKET_S` found from the design's release time outward; several:
+   ``least_squares`` on relative residuals. Every other speed stays a prediction.
 
 The module holds, in this order: the model each bench test is compared with (what a design
 gives for a row), the fits (the rules above; the public ``fit_*`` are each fit to the paper's
@@ -116,6 +116,12 @@ PRIOR_FRICTION = ("acrylic",)
 RELEASE_BRACKET_S = (0.03, 1.0)
 """Pad release times (s) searched for a crawl speed: 3 times faster than the fastest pads of
 the literature (101 ms) to its slow end (1 s, FIELD_NOTES section 2)."""
+RELEASE_WALK_STEP = 1.15
+"""Least ratio between release times (-) of the release fit's walk toward a sign change."""
+RELEASE_XTOL_S = 5e-5
+"""The release fit's tolerance (s): near the paper's fitted value the crawl speed changes by
+about 2e-4 over it, the crawl's own scatter between nearby release times (a few 1e-4, from the
+discrete steps of the stick-slip hand-over) and a tenth of the paper's last digit (3.33 mm/s)."""
 
 
 def crawl_cycles(frequency_hz: float) -> int:
@@ -492,7 +498,15 @@ def _fit_width_to_drag(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
 
 
 def _fit_release_time(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
-    """The pads' release time (s) whose crawl speeds meet ``rows`` (rule 5)."""
+    """The pads' release time (s) whose crawl speeds meet ``rows`` (rule 5).
+
+    Each evaluation is a crawl, so the root is found from the design's own release time
+    outward rather than on the whole bracket: a secant walk (each step at least
+    :data:`RELEASE_WALK_STEP` times the last point, at most twice it, twice it where the
+    residual did not move toward zero) until the first row's residual changes sign, then
+    Brent's method on that interval to :data:`RELEASE_XTOL_S`.
+    Speed falls as the release time grows (a slower release drags the pad that lets go).
+    """
     from scipy.optimize import brentq, least_squares
 
     crawled: dict[float, np.ndarray] = {}  # each release time is crawled once (brentq repeats the ends)
@@ -505,13 +519,33 @@ def _fit_release_time(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
         return crawled[release]
 
     low, high = RELEASE_BRACKET_S
-    ends = residuals(low)[0], residuals(high)[0]
-    if not (ends[0] > 0.0 > ends[1]):
-        raise ValueError(
-            f"{rows[0].source}: no pad release time in [{low:g}, {high:g}] s gives a crawl speed of "
-            f"{rows[0].speed_m_s:g} m/s (relative misses {ends[0]:+.3g} and {ends[1]:+.3g} at the ends)"
-        )
-    root = brentq(lambda r: residuals(r)[0], low, high, xtol=1e-5)
+    x0 = min(max(design.pads.release_time_s, low), high)
+    f0 = residuals(x0)[0]
+    if f0 == 0.0:
+        return x0
+    upward = f0 > 0.0  # too fast: a slower release
+    end = high if upward else low
+    x1 = min(x0 * RELEASE_WALK_STEP, high) if upward else max(x0 / RELEASE_WALK_STEP, low)
+    while True:
+        f1 = residuals(x1)[0]
+        if (f1 > 0.0) != upward or f1 == 0.0:
+            break
+        if x1 == end:
+            raise ValueError(
+                f"{rows[0].source}: no pad release time in [{low:g}, {high:g}] s gives a crawl speed of "
+                f"{rows[0].speed_m_s:g} m/s (relative miss {f1:+.3g} at {end:g} s, the end it approaches)"
+            )
+        ratio = 2.0  # the residual moved away from zero (scatter) or not at all: the long step
+        if (f1 - f0) / (x1 - x0) < 0.0:  # toward zero: the secant's root, if within a factor 2
+            secant = x1 - f1 * (x1 - x0) / (f1 - f0)
+            ratio = (
+                2.0
+                if secant <= 0.0
+                else min(max(secant / x1 if upward else x1 / secant, RELEASE_WALK_STEP), 2.0)
+            )
+        x0, f0 = x1, f1
+        x1 = min(x1 * ratio, high) if upward else max(x1 / ratio, low)
+    root = brentq(lambda r: residuals(r)[0], min(x0, x1), max(x0, x1), xtol=RELEASE_XTOL_S)
     if len(rows) == 1:
         return root
     return float(least_squares(residuals, root, bounds=RELEASE_BRACKET_S, x_scale=0.01).x[0])

@@ -185,11 +185,13 @@ def override_names() -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class RunInputs:
-    """A run's inputs once checked: the design, the settings and the gait (None for a bench)."""
+    """A run's inputs once checked: the design, the settings, the gait (None for a bench) and
+    the steps they make (:class:`StepPlan`)."""
 
     design: RobotDesign
     settings: SimSettings
     gait: Gait | None
+    plan: StepPlan
 
 
 def run_inputs(
@@ -252,9 +254,10 @@ def run_inputs(
             changes[path] = value
     design = (calibrated_design() if design is None else design).replace(changes)
     settings = dataclasses.replace(SimSettings() if base_settings is None else base_settings, **settings)
-    dt = step_plan(scenario, settings, design).fine_s
+    plan = step_plan(scenario, settings, design)
+    dt = plan.fine_s
     if not gait:
-        return RunInputs(design, settings, None)
+        return RunInputs(design, settings, None, plan)
     run_gait = Gait(frequency_hz=frequency, **gait_fields)
     if run_gait.actuator_voltage_v > design.max_sector_voltage_v:
         raise ValueError(
@@ -269,7 +272,7 @@ def run_inputs(
             f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
             f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
         )
-    return RunInputs(design, settings, run_gait)
+    return RunInputs(design, settings, run_gait, plan)
 
 
 def study_callback(callback: str | None = None) -> str:
@@ -295,8 +298,11 @@ class StepPlan:
     """The coarse step in fine steps; 1: every step fine."""
     window_s: float
     """The fine window (s) after a change of a commanded voltage (0 when every step is fine)."""
-    window_steps: int
-    """Fine steps kept after a change of a commanded voltage (``fine_window_s``, rounded up)."""
+
+    @property
+    def window_steps(self) -> int:
+        """Fine steps kept after a change of a commanded voltage (the window, rounded up)."""
+        return math.ceil(self.window_s / self.fine_s - 1e-9)
 
     @property
     def coarse_s(self) -> float:
@@ -328,9 +334,7 @@ def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> Step
         window = max(FINE_WINDOW_S, FINE_WINDOW_RELEASE_TIMES * design.pads.release_time_s)
     if ratio == 1:
         window = 0.0
-    return StepPlan(
-        fine_s=fine, coarse_ratio=ratio, window_s=window, window_steps=math.ceil(window / fine - 1e-9)
-    )
+    return StepPlan(fine_s=fine, coarse_ratio=ratio, window_s=window)
 
 
 def unknown_override(kind: str, name) -> ValueError:

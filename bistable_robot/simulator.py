@@ -44,6 +44,7 @@ reports a warning.
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import warnings
 from collections.abc import Callable
@@ -67,7 +68,6 @@ from bistable_robot.scenes import (
     VERTICAL_SCENARIOS,
     SimSettings,
     run_inputs,
-    step_plan,
     unknown_name,
 )
 
@@ -164,6 +164,14 @@ def _charged(volts: float, command: float, ramp: float, decay: float) -> float:
         volts *= decay
         return command if volts < command else volts
     return volts
+
+
+@functools.lru_cache(maxsize=64)
+def _edge_free_steps(gait: Gait, fine_s: float) -> int:
+    """Fine steps fewer than ``gait``'s shorter phase (at least 1): in so many steps each of its
+    voltages changes at most once. Cached: the stepping loop asks once per ``mj_step`` call."""
+    shorter_phase_s = min(gait.phase_split, 1.0 - gait.phase_split) * gait.period_s
+    return max(1, math.ceil(shorter_phase_s / fine_s) - 1)
 
 
 class Simulator:
@@ -263,7 +271,7 @@ class Simulator:
         self._opt = self.model.opt  # a view of the model's options, made once
         self._voltages = None
         self._factors = {}  # the update factors per timestep (_update_factors)
-        self.plan = step_plan(scenario, self.settings, self.design)
+        self.plan = inputs.plan
         """The run's steps (:class:`~bistable_robot.scenes.StepPlan`): :meth:`advance` takes the
         coarse step away from the commands' changes."""
         self._coarse_s = self.plan.coarse_s
@@ -730,11 +738,9 @@ class Simulator:
         if held:
             n = left // span
         elif isinstance(command, Gait):
-            # In fewer fine steps than its shorter phase, each of the gait's voltages changes at
-            # most once, so equal voltages at the start of the first and of the last fine step
-            # mean no edge between.
-            shorter_phase_s = min(command.phase_split, 1.0 - command.phase_split) * command.period_s
-            longest = max(1, math.ceil(shorter_phase_s / self.plan.fine_s) - 1)
+            # Within _edge_free_steps each of the gait's voltages changes at most once, so equal
+            # voltages at the start of the first and of the last fine step mean no edge between.
+            longest = _edge_free_steps(command, self.plan.fine_s)
             in_window = ratio > 1 and not coarse and tick < self._window_end
             reach = min(left, self._window_end - tick) if in_window else left
             n = max(1, min(reach, longest) // span)

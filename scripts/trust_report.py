@@ -45,17 +45,17 @@ from bistable_robot.validation import ROWS
 
 START, END = "<!-- trust:start -->", "<!-- trust:end -->"
 CEILING = re.compile(
-    r"3\.33 mm/s at 1 Hz: no pad release time in \[([\d.]+), [\d.]+\] s .*relative misses ([-+\d.e]+) and"
+    rf"3\.33 mm/s at 1 Hz: no pad release time in .*relative miss ([-+\d.e]+) at {RELEASE_BRACKET_S[0]:g} s"
 )
-"""The release-time fit's message when no release time meets the 1 Hz speed (calibration
-``_fit_release_time``): the bracket's fast end and the relative miss there."""
+"""The release-time fit's message when even the fastest release time searched crawls too slowly
+(calibration ``_fit_release_time``): the relative miss there."""
 
 
 def _ceilings(records: dict) -> list[float]:
     """The 1 Hz paper crawl (mm/s) at the fastest release time searched, of each case the speed
     datum rejected, read from the fit's message (speed = datum (1 + miss))."""
     found = [CEILING.search(r.get("error", "")) for r in records.values()]
-    return sorted(3.33 * (1.0 + float(m.group(2))) for m in found if m)
+    return sorted(3.33 * (1.0 + float(m.group(1))) for m in found if m)
 
 
 TOP = 3
