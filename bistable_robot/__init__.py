@@ -1,11 +1,21 @@
 """bistable_robot: simulator of the bi-stable thin soft crawling robot.
 
-Physics modules (pure numpy/scipy, SI units): :mod:`~bistable_robot.beam`,
-:mod:`~bistable_robot.mechanism`, :mod:`~bistable_robot.elastomer`, :mod:`~bistable_robot.dea`,
-:mod:`~bistable_robot.bidea`, :mod:`~bistable_robot.pad`; the robot as data in
-:mod:`~bistable_robot.design` (:func:`calibrated_design` is the package's robot); bench
-measurements in :mod:`~bistable_robot.bench`, the fits to them and the fitted parameters in
-:mod:`~bistable_robot.calibration`.
+Sub-packages by job, each importing only the ones below it (imports inside functions count):
+
+- :mod:`~bistable_robot.util`: input checks, atomic writes, errors, units, the disk cache, the
+  code digest, the GL backend choice;
+- :mod:`~bistable_robot.physics`: the physics in SI units, numpy and scipy only;
+- :mod:`~bistable_robot.model`: the robot as data (:class:`RobotDesign`, the stored
+  calibration: :func:`calibrated_design` is the package's robot), its scenes and run settings;
+- :mod:`~bistable_robot.sim`: MuJoCo (the model builder, the actuator law, the simulator, the
+  benches);
+- :mod:`~bistable_robot.studies` and :mod:`~bistable_robot.show`, which never import each
+  other: many runs and what they make (fits, validation, sweeps), and pictures of runs;
+- on top: :mod:`~bistable_robot.cli`, the gymnasium envs (:mod:`bistable_robot.envs`) and the
+  scripts.
+
+Only ``sim``, ``show`` and the envs import mujoco. ``lint-imports`` checks the rule (the
+contracts in ``pyproject.toml``).
 """
 
 from importlib.metadata import version as _version
@@ -13,22 +23,26 @@ from importlib.metadata import version as _version
 # First, before any module that imports mujoco: MuJoCo reads MUJOCO_GL once, at its import, and a
 # headless process left at its GLFW default could never render (osmesa, else egl; a user's
 # MUJOCO_GL or a display is respected). Imports nothing heavy, loads no library.
-from bistable_robot.gl_backend import select_default_backend as _select_default_backend
+from bistable_robot.util.gl_backend import select_default_backend as _select_default_backend
 
 _select_default_backend()
 
-from bistable_robot.design import RobotDesign, calibrated_design, load_design  # noqa: E402
 from bistable_robot.envs import register_envs as _register_envs  # noqa: E402
-from bistable_robot.errors import NoEquilibriumError, NoSolutionError, SimulationError  # noqa: E402
-from bistable_robot.mechanism import MechanismParams, mechanism_force  # noqa: E402
+from bistable_robot.model.design import RobotDesign, calibrated_design, load_design  # noqa: E402
+from bistable_robot.physics.mechanism import MechanismParams, mechanism_force  # noqa: E402
+from bistable_robot.util.errors import NoEquilibriumError, NoSolutionError, SimulationError  # noqa: E402
 
 __version__ = _version("bistable-robot")
 
+from bistable_robot import _moved  # noqa: E402
+
+_moved.install()
+
 
 def simulate(scenario: str, **kwargs):
-    """Run a gait in a scenario: :func:`bistable_robot.simulator.simulate` (imported on first
+    """Run a gait in a scenario: :func:`bistable_robot.sim.simulator.simulate` (imported on first
     use, because importing MuJoCo must wait for a renderer's GL backend choice)."""
-    from bistable_robot.simulator import simulate as _simulate
+    from bistable_robot.sim.simulator import simulate as _simulate
 
     return _simulate(scenario, **kwargs)
 

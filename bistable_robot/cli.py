@@ -10,7 +10,7 @@ equilibrium or a diverging simulation prints one line and exits 3, as do ``sweep
 Every flag that takes a physical quantity names its unit in its metavar and help (``--bias MM``,
 ``--voltage KV``, ``--frequency HZ``, ``--timestep SECONDS``): a bare number is in that unit, and
 a unit suffix is taken too (``--bias 0.0045m``, ``--voltage 4000V``, ``--timestep 0.1ms``:
-:mod:`bistable_robot.units`). ``--set`` and ``--param`` values are SI, as the fields' names say,
+:mod:`bistable_robot.util.units`). ``--set`` and ``--param`` values are SI, as the fields' names say,
 or carry the unit the name ends in (``--set link_width_m=0.6mm``).
 """
 
@@ -22,12 +22,10 @@ import json
 import os
 import sys
 import warnings
+from pathlib import Path
 
-from bistable_robot import gl_backend, units
-from bistable_robot._checks import unknown_name_error
-from bistable_robot.design import RobotDesign
-from bistable_robot.errors import NoEquilibriumError, SimulationError
-from bistable_robot.scenes import (
+from bistable_robot.model.design import RobotDesign
+from bistable_robot.model.scenes import (
     COARSE_TIMESTEP_S,
     FINE_WINDOW_RELEASE_TIMES,
     FINE_WINDOW_S,
@@ -35,7 +33,10 @@ from bistable_robot.scenes import (
     SCENARIOS,
     SETTING_NAMES,
 )
-from bistable_robot.sweep_store import is_failed, parse_value
+from bistable_robot.studies.sweep_store import is_failed, parse_value
+from bistable_robot.util import gl_backend, units
+from bistable_robot.util.checks import unknown_name_error
+from bistable_robot.util.errors import NoEquilibriumError, SimulationError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -52,7 +53,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _quantity(unit: str, default_unit: str, slip=None):
     """argparse type: a number in ``default_unit``, or with a unit of ``unit`` (``4mm``, ``0.004m``:
-    :func:`bistable_robot.units.quantity`), returned in ``unit``. ``slip(text, value)`` says why a
+    :func:`bistable_robot.util.units.quantity`), returned in ``unit``. ``slip(text, value)`` says why a
     value that parses is a slip (a wrong unit, most likely), or returns None."""
 
     def parse(text: str) -> float:
@@ -125,7 +126,7 @@ def _cycles(text: str) -> int | str:
 
 def _output_folder(text: str) -> str:
     """argparse type: a folder to write files into, created if missing; checked before any work."""
-    from bistable_robot.atomic import check_writable
+    from bistable_robot.util.atomic import check_writable
 
     try:
         check_writable(text, "-o", folder=True, make_folders=True)
@@ -135,7 +136,7 @@ def _output_folder(text: str) -> str:
 
 
 def _cmd_forces(args) -> int:
-    from bistable_robot.report import force_laws_report
+    from bistable_robot.studies.report import force_laws_report
 
     summary = force_laws_report(args.output)
     if args.json:
@@ -150,13 +151,13 @@ def _cmd_forces(args) -> int:
 def _quasi_static_design(args, **given):
     """The design of ``mechanism`` and ``bidea``: ``--design`` (default the calibrated design) with
     ``--set`` and the ``given`` flags' fields (:func:`_with_flags`) applied."""
-    from bistable_robot.design import calibrated_design
+    from bistable_robot.model.design import calibrated_design
 
     return (_design(args) or calibrated_design()).replace(_with_flags(args, given))
 
 
 def _cmd_mechanism(args) -> int:
-    from bistable_robot.mechanism import MechanismLookup, MechanismParams, equilibria
+    from bistable_robot.physics.mechanism import MechanismLookup, MechanismParams, equilibria
 
     if args.nominal and (args.design or args.set):
         raise ValueError("--nominal is the paper's nominal links, --design and --set your own: give one")
@@ -178,8 +179,8 @@ def _cmd_mechanism(args) -> int:
 
 
 def _cmd_bidea(args) -> int:
-    """The numbers of :func:`bistable_robot.report.bidea_prediction`, for any design."""
-    from bistable_robot import bidea, dea
+    """The numbers of :func:`bistable_robot.studies.report.bidea_prediction`, for any design."""
+    from bistable_robot.physics import bidea, dea
 
     design = _quasi_static_design(args, bias_m=args.bias_m, bonded_state=args.bonded_state)
     actuator, volts = design.bidea(), args.voltage
@@ -219,7 +220,7 @@ def _check_name(flag: str, key: str, names) -> None:
 
 def _value(key: str, text: str):
     """``key``'s value from ``text``: a bool, a float or a name (as
-    :func:`~bistable_robot.sweep_store.parse_value` reads them, SI), or a number with a unit of
+    :func:`~bistable_robot.studies.sweep_store.parse_value` reads them, SI), or a number with a unit of
     the quantity ``key`` names by its suffix (``link_width_m=0.6mm``, ``timestep=0.1ms``)."""
     if units.split_unit(text) is None:
         return parse_value(text)
@@ -288,7 +289,7 @@ def _design(args):
     """The design of ``--design`` (None: the calibrated design)."""
     if getattr(args, "design", None) is None:
         return None
-    from bistable_robot.design import load_design
+    from bistable_robot.model.design import load_design
 
     return load_design(args.design)
 
@@ -309,14 +310,14 @@ def _run_design(args):
     changes = _overrides(args)
     if not changes:
         return _design(args)
-    from bistable_robot.design import calibrated_design
+    from bistable_robot.model.design import calibrated_design
 
     return (_design(args) or calibrated_design()).replace(changes)
 
 
 def _cmd_design(args) -> int:
-    from bistable_robot.atomic import atomic_write, check_writable
-    from bistable_robot.design import calibrated_design
+    from bistable_robot.model.design import calibrated_design
+    from bistable_robot.util.atomic import atomic_write, check_writable
 
     if args.output:
         check_writable(args.output, "-o")
@@ -414,11 +415,11 @@ def _add_callback_for_workers(parser: argparse.ArgumentParser) -> None:
 @contextlib.contextmanager
 def _callback_for_workers(args):
     """While a study command runs, the callback of this process and the workers it starts
-    (``BISTABLE_ROBOT_CALLBACK``, :data:`bistable_robot.scenes.CALLBACK_ENV`): ``--callback``,
-    else the environment's, else the compiled law (:func:`bistable_robot.scenes.study_callback`).
+    (``BISTABLE_ROBOT_CALLBACK``, :data:`bistable_robot.model.scenes.CALLBACK_ENV`): ``--callback``,
+    else the environment's, else the compiled law (:func:`bistable_robot.model.scenes.study_callback`).
     The numbers are the same either way, so the rows' keys need not change. The environment is
     as it was afterwards (``main`` may be called in a process that goes on)."""
-    from bistable_robot.scenes import CALLBACK_ENV, study_callback
+    from bistable_robot.model.scenes import CALLBACK_ENV, study_callback
 
     before = os.environ.get(CALLBACK_ENV)
     os.environ[CALLBACK_ENV] = study_callback(getattr(args, "callback", None))
@@ -473,8 +474,8 @@ def _run_overrides(args) -> dict:
 
 
 def _cmd_crawl(args) -> int:
-    from bistable_robot.simulator import simulate
-    from bistable_robot.trajectory import check_trajectory_path, write_trajectory
+    from bistable_robot.show.trajectory import check_trajectory_path, write_trajectory
+    from bistable_robot.sim.simulator import simulate
 
     if args.trajectory is not None:  # a wrong ending or an unwritable folder: before any work
         check_trajectory_path(args.trajectory)
@@ -531,17 +532,73 @@ def _trajectory_note(path, run, how: str | None) -> str:
     return f"trajectory {path}: {len(run.time_s)} samples{end}" + (f" ({how})" if how else "")
 
 
-def _cmd_plot(args) -> int:
-    from bistable_robot.trajectory import plot_file
+PLOT_ACCEPTS = (
+    "plot draws a trajectory (.csv or .npz of `bistable-robot crawl --trajectory`) or a sweep CSV "
+    "(`bistable-robot sweep -o`)"
+)
 
+
+def plot_file(path, output=None) -> Path:
+    """Draw a result file to a PNG, whichever of the two it is: a trajectory (:func:`plot_trajectory`)
+    or a sweep CSV (:func:`bistable_robot.studies.sweep_plot.plot_sweep`: speed against gait frequency),
+    a CSV told apart by its header (``time_s``, or the sweep's ``scenario``, ``frequency_hz`` and
+    ``speed_mm_s``).
+
+    Args:
+        path: The file.
+        output: The PNG; default :func:`default_plot_path`. Its folder must exist.
+
+    Returns:
+        The PNG's path.
+
+    Raises:
+        ValueError: One line naming the file, what kind of file it is and what ``plot`` accepts
+            (:data:`PLOT_ACCEPTS`); or naming ``-o`` if that is not a writable ``.png``.
+    """
+    from bistable_robot.show.trajectory import SUFFIXES, default_plot_path, plot_trajectory
+    from bistable_robot.studies.sweep_plot import SWEEP_COLUMNS, plot_sweep
+    from bistable_robot.util.atomic import check_writable
+
+    path = Path(path)
+    output = default_plot_path(path) if output is None else Path(output)
+    if output.suffix.lower() != ".png":
+        raise ValueError(f"-o {str(output)!r}: the figure is a PNG; give a name ending in .png")
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise ValueError(f"FILE {str(path)!r} {what}; {PLOT_ACCEPTS}")
+    suffix = path.suffix.lower()
+    if suffix not in SUFFIXES:
+        kind = f"a {suffix} file" if suffix else "a file with no ending"
+        raise ValueError(f"FILE {str(path)!r} is {kind}; {PLOT_ACCEPTS}")
+    if suffix == ".csv":
+        try:
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+        except UnicodeDecodeError:
+            raise ValueError(f"FILE {str(path)!r} is named .csv but is not text; {PLOT_ACCEPTS}") from None
+        if "time_s" not in header:
+            if all(c in header for c in SWEEP_COLUMNS):
+                check_writable(output, "-o")
+                return plot_sweep(path, output)
+            shown = ", ".join(header[:6]) + (", ..." if len(header) > 6 else "")
+            what = f"a CSV with the columns {shown}" if any(header) else "an empty file"
+            lacks = ", ".join(c for c in SWEEP_COLUMNS if c not in header)
+            raise ValueError(
+                f"FILE {str(path)!r} is {what}: neither a trajectory (no column 'time_s') nor a sweep "
+                f"(no {lacks}); {PLOT_ACCEPTS}"
+            )
+    return plot_trajectory(path, output)
+
+
+def _cmd_plot(args) -> int:
     # A trajectory or a sweep CSV, by its header; anything else is one line naming it (exit 2).
     print(f"wrote {plot_file(args.file, args.output)}")
     return 0
 
 
 def _cmd_view(args) -> int:
-    from bistable_robot.errors import NoDisplayError
-    from bistable_robot.viewer import view_gait
+    from bistable_robot.show.viewer import view_gait
+    from bistable_robot.util.errors import NoDisplayError
 
     try:
         result = view_gait(
@@ -571,9 +628,9 @@ def _validate(args) -> int:
 
     from tqdm import tqdm
 
-    from bistable_robot import validation
-    from bistable_robot.atomic import check_writable
-    from bistable_robot.sweep import ignore_sigint, stop_executor
+    from bistable_robot.studies import validation
+    from bistable_robot.studies.sweep import ignore_sigint, stop_executor
+    from bistable_robot.util.atomic import check_writable
 
     ids = validation.check_ids(args.ids.split(",") if args.ids else None)
     if args.json and args.json != "-":
@@ -616,7 +673,7 @@ def _validate(args) -> int:
 
 def _priors_base(args):
     """The base design of refits: RobotDesign() under --design and --set (the priors)."""
-    from bistable_robot.design import RobotDesign, load_design
+    from bistable_robot.model.design import RobotDesign, load_design
 
     base = load_design(args.design, base=RobotDesign()) if args.design else RobotDesign()
     return base.replace(_overrides(args)) if args.set else base
@@ -626,8 +683,8 @@ def _run_folds(cases_to_run, store: str, workers, what: str) -> dict:
     """Run ``cases_to_run`` on a process pool (cases.run_cases), resuming from ``store``."""
     from tqdm import tqdm
 
-    from bistable_robot.cases import CaseStore, run_cases
-    from bistable_robot.sweep import default_executor, stop_executor
+    from bistable_robot.studies.cases import CaseStore, run_cases
+    from bistable_robot.studies.sweep import default_executor, stop_executor
 
     store = CaseStore(store)
     pool = default_executor(workers)
@@ -649,7 +706,7 @@ def _run_folds(cases_to_run, store: str, workers, what: str) -> dict:
 def _emit(args, text: str, record) -> None:
     """``text`` to stdout, ``record`` (JSON-ready) to ``--json``; with ``--json -`` stdout carries
     the JSON alone and ``text`` goes to stderr."""
-    from bistable_robot.atomic import atomic_write
+    from bistable_robot.util.atomic import atomic_write
 
     print(text, file=sys.stderr if args.json == "-" else sys.stdout)
     if args.json == "-":
@@ -659,8 +716,8 @@ def _emit(args, text: str, record) -> None:
 
 
 def _intervals(args) -> int:
-    from bistable_robot import intervals
-    from bistable_robot.atomic import check_writable
+    from bistable_robot.studies import intervals
+    from bistable_robot.util.atomic import check_writable
 
     n = args.intervals
     if n < 2 or n & (n - 1):
@@ -697,8 +754,8 @@ def _intervals(args) -> int:
 
 
 def _cross_validate(args, ids: list[str]) -> int:
-    from bistable_robot import cross_validation
-    from bistable_robot.atomic import check_writable
+    from bistable_robot.studies import cross_validation
+    from bistable_robot.util.atomic import check_writable
 
     if args.ids:
         trends = [i for i in ids if i not in cross_validation.FOLD_IDS]
@@ -726,7 +783,7 @@ def _cross_validate(args, ids: list[str]) -> int:
 
 def _even_pixels(text: str) -> int:
     """argparse type: an integer number of pixels (range checked by
-    :func:`~bistable_robot.render.render_video`)."""
+    :func:`~bistable_robot.show.render.render_video`)."""
     try:
         return int(text)
     except ValueError:
@@ -734,8 +791,8 @@ def _even_pixels(text: str) -> int:
 
 
 def _cmd_render(args) -> int:
-    from bistable_robot.atomic import check_writable
-    from bistable_robot.render import render_video
+    from bistable_robot.show.render import render_video
+    from bistable_robot.util.atomic import check_writable
 
     check_writable(args.output, "-o", make_folders=True)
     # render_video checks its inputs, then chooses the GL backend before importing mujoco.
@@ -764,7 +821,7 @@ def _cmd_render(args) -> int:
 
 
 def add_render_command(subparsers) -> argparse.ArgumentParser:
-    """Add the ``render`` subcommand (:func:`bistable_robot.render.render_video`) to
+    """Add the ``render`` subcommand (:func:`bistable_robot.show.render.render_video`) to
     ``subparsers`` (of :func:`build_parser`).
 
     The handler is set as both ``run`` (what :func:`main` calls) and ``func``; it returns 0, and
@@ -874,8 +931,8 @@ def _cmd_sweep(args) -> int:
 
 
 def _sweep(args) -> int:
-    from bistable_robot.atomic import check_writable
-    from bistable_robot.sweep import sweep
+    from bistable_robot.studies.sweep import sweep
+    from bistable_robot.util.atomic import check_writable
 
     check_writable(args.output, "-o")
     params: dict[str, list] = {}
@@ -914,12 +971,12 @@ def _sweep(args) -> int:
 
 
 def add_sweep_command(subparsers) -> argparse.ArgumentParser:
-    """Add the ``sweep`` subcommand (:func:`bistable_robot.sweep.sweep`) to ``subparsers`` (of
+    """Add the ``sweep`` subcommand (:func:`bistable_robot.studies.sweep.sweep`) to ``subparsers`` (of
     :func:`build_parser`).
 
     The handler is set as both ``run`` (what :func:`main` calls) and ``func``; it returns 0, or
     :data:`EXIT_FAILED` (3) after writing everything if a point failed
-    (:func:`~bistable_robot.sweep_store.is_failed`) and ``--allow-failures`` is not given; bad
+    (:func:`~bistable_robot.studies.sweep_store.is_failed`) and ``--allow-failures`` is not given; bad
     input raises ValueError (one line and exit 2 in :func:`main`). ``-o``'s folder must exist.
     """
     command = subparsers.add_parser(
@@ -977,10 +1034,10 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
 
 
 def _cmd_calibrate(args) -> int:
-    from bistable_robot.atomic import atomic_write, check_writable
-    from bistable_robot.bench import read_bench_csv
-    from bistable_robot.calibration import calibrate
-    from bistable_robot.design import RobotDesign, load_design
+    from bistable_robot.model.design import RobotDesign, load_design
+    from bistable_robot.studies.bench import read_bench_csv
+    from bistable_robot.studies.calibration import calibrate
+    from bistable_robot.util.atomic import atomic_write, check_writable
 
     check_writable(args.output, "-o")
     rows = read_bench_csv(args.bench)

@@ -26,7 +26,7 @@ ENV_IDS = {
     "gap-acrylic": f"{NAMESPACE}/GapAcrylic-v0",
     "vertical-acrylic-payload": f"{NAMESPACE}/VerticalAcrylicPayload-v0",
 }
-"""Scenario name (:data:`bistable_robot.simulator.SCENARIOS`) -> gymnasium id."""
+"""Scenario name (:data:`bistable_robot.sim.simulator.SCENARIOS`) -> gymnasium id."""
 
 ENTRY_POINT = "bistable_robot.envs.crawler_env:CrawlerEnv"
 

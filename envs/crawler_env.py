@@ -1,8 +1,8 @@
-"""Gymnasium environment of the bi-stable crawler: one :class:`~bistable_robot.simulator.Simulator`
+"""Gymnasium environment of the bi-stable crawler: one :class:`~bistable_robot.sim.simulator.Simulator`
 behind gymnasium's :class:`~gymnasium.envs.mujoco.mujoco_env.MujocoEnv`.
 
 The model must come from a :class:`Simulator`, because the robot's actuator callbacks are
-registered (per model, :mod:`bistable_robot.mjcb`) on that very ``MjModel`` object: a model
+registered (per model, :mod:`bistable_robot.sim.mjcb`) on that very ``MjModel`` object: a model
 that MujocoEnv compiled itself would have no callbacks (its user forces would read as zero)
 and compiling it while callbacks are installed fails (FIELD_NOTES 3, trap 2).
 """
@@ -20,13 +20,12 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
-from bistable_robot.design import RobotDesign
-from bistable_robot.errors import SimulationError
-from bistable_robot.gait import Voltages
-from bistable_robot.gl_backend import choose_gl_backend, viewer_unavailable_reason
-from bistable_robot.render import CAMERAS as RENDER_CAMERAS
-from bistable_robot.scenes import SimSettings, run_inputs
-from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
+from bistable_robot.model.design import RobotDesign
+from bistable_robot.model.scenes import SimSettings, run_inputs
+from bistable_robot.physics.gait import Voltages
+from bistable_robot.show.render import CAMERAS as RENDER_CAMERAS
+from bistable_robot.show.viewer import require_viewer
+from bistable_robot.sim.simulator import (  # noqa: F401  (the off-substrate limits, re-exported)
     ACTUATOR_REFERENCE_V,
     MAX_DROP_M,
     MAX_HEIGHT_M,
@@ -36,7 +35,8 @@ from bistable_robot.simulator import (  # noqa: F401  (the off-substrate limits,
     Simulator,
     scene_path,
 )
-from bistable_robot.viewer import require_viewer
+from bistable_robot.util.errors import SimulationError
+from bistable_robot.util.gl_backend import choose_gl_backend, viewer_unavailable_reason
 
 ACTION_SCALE_V = (ACTUATOR_REFERENCE_V, ACTUATOR_REFERENCE_V, 2500.0, 2500.0)
 
@@ -125,13 +125,13 @@ class CrawlerEnv(MujocoEnv):
     divergence.
 
     **Termination**: the robot leaves its substrate by the simulator's one test,
-    :meth:`~bistable_robot.simulator.Simulator.off_substrate` (``info["off_substrate"]``, and
+    :meth:`~bistable_robot.sim.simulator.Simulator.off_substrate` (``info["off_substrate"]``, and
     why in ``info["off_substrate_reason"]``): the frame's height leaves +-:data:`MAX_HEIGHT_M`
     of the home pose, it tilts beyond :data:`MAX_TILT_RAD`, its centre leaves the substrate, or
     on a wall it drops :data:`MAX_DROP_M` below its highest point; a climber with no pad
     adhering slides down the wall and ends this way (falling at g, after
     ``sqrt(2 MAX_DROP_M / g)``). Or the simulation diverges (a
-    :class:`~bistable_robot.errors.SimulationError` or a ValueError from the actuator callbacks,
+    :class:`~bistable_robot.util.errors.SimulationError` or a ValueError from the actuator callbacks,
     a MuJoCo warning, a non-finite state or a speed beyond :data:`MAX_SPEED_M_S`), in which case
     ``info["diverged"]`` is True, ``info["error"]`` says why, the observation is the last valid
     one and ``reward_progress`` is 0; reset before stepping on. **Truncation** once the
@@ -144,10 +144,10 @@ class CrawlerEnv(MujocoEnv):
     ``seed`` seeds ``np_random`` only, for wrappers or subclasses that want randomness.
 
     Args:
-        scenario: A name of :data:`bistable_robot.simulator.SCENARIOS`.
-        design: The robot (:class:`~bistable_robot.design.RobotDesign`); default the
+        scenario: A name of :data:`bistable_robot.sim.simulator.SCENARIOS`.
+        design: The robot (:class:`~bistable_robot.model.design.RobotDesign`); default the
             calibrated design.
-        settings: The numerical settings (:class:`~bistable_robot.scenes.SimSettings`).
+        settings: The numerical settings (:class:`~bistable_robot.model.scenes.SimSettings`).
         control_period_s: Time per env step (s); a whole number of physics timesteps
             (``frame_skip``). ``metadata["render_fps"]`` is ``round(1 / control_period_s)``.
             Within it the simulator steps fine for ``settings.fine_window_s`` after an action
@@ -159,7 +159,7 @@ class CrawlerEnv(MujocoEnv):
         render_mode: None, "rgb_array" or "depth_array" (offscreen), or "human": MuJoCo's
             interactive viewer (``mujoco.viewer.launch_passive``), synced after every step and
             reset and paced to real time. "rgb_array" frames are drawn by the renderer of
-            ``bistable-robot render`` (:class:`bistable_robot.render.FrameRenderer`: the links as
+            ``bistable-robot render`` (:class:`bistable_robot.show.render.FrameRenderer`: the links as
             solved, the sectors and pads coloured by their state, the ruler, the labels, the
             colour key and the text, the gait phase read from the observation's clock), without
             shadows or reflections (``--plain``); the ruler and the ``fixed`` and ``top`` cameras
@@ -169,12 +169,12 @@ class CrawlerEnv(MujocoEnv):
             first, and a process that imported ``mujoco`` before with a backend that cannot
             render gets a RuntimeError here. "human" needs a display and an on-screen backend:
             without (no ``DISPLAY``/``WAYLAND_DISPLAY``, or ``MUJOCO_GL`` osmesa or egl) the
-            constructor raises :class:`~bistable_robot.errors.NoDisplayError`, one line saying
+            constructor raises :class:`~bistable_robot.util.errors.NoDisplayError`, one line saying
             which, and an instance's ``metadata["render_modes"]`` leaves "human" out.
         width, height: Frame size (pixels).
         camera_name: A camera of the model: "track" (follows the robot from above and
             behind) or "side"; the gap scene adds "gap_side". For "rgb_array" also one of
-            :data:`bistable_robot.render.CAMERAS` ("top", "fixed", "follow").
+            :data:`bistable_robot.show.render.CAMERAS` ("top", "fixed", "follow").
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}  # noqa: RUF012
@@ -347,11 +347,11 @@ class CrawlerEnv(MujocoEnv):
         return self.mujoco_renderer.render(self.render_mode)
 
     def _render_rgb(self) -> np.ndarray:
-        """The present state as :class:`~bistable_robot.render.FrameRenderer` draws it, with its
+        """The present state as :class:`~bistable_robot.show.render.FrameRenderer` draws it, with its
         text: the phase of the observation's clock, the pads commanded on by the last action."""
         self._require_open()
         if self._picture is None:
-            from bistable_robot.render import FrameRenderer
+            from bistable_robot.show.render import FrameRenderer
 
             travel = RENDER_SPEED_M_S * (self.max_episode_seconds or 20.0)
             # plain (`render --plain`): no shadows or reflections, 3 times faster under OSMesa

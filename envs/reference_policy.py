@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bistable_robot.gait import Gait
+from bistable_robot.physics.gait import Gait
 
 from .crawler_env import ACTION_SCALE_V
 

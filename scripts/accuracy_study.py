@@ -20,7 +20,7 @@ process). The reference runs the crawls at 12.5 us and the step at 3.1 us; its o
 estimated by halving both steps, and quoted. Every run uses the compiled law (bit-identical to
 the Python callback), so the costs compare settings.
 
-A setting fails when a run raises :class:`~bistable_robot.errors.SimulationError`
+A setting fails when a run raises :class:`~bistable_robot.util.errors.SimulationError`
 (divergence, NaN, MuJoCo warning, the shuttle leaving its lookup), when a robot left without
 any voltage keeps moving (energy with no input: shuttle speed above 1 mm/s after 0.5 s of
 rest), or when a stride is physically impossible (more than 10 % beyond the shuttle's own
@@ -46,12 +46,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bistable_robot import benches
-from bistable_robot.atomic import atomic_write, write_between_markers
-from bistable_robot.errors import SimulationError
-from bistable_robot.gait import Voltages
-from bistable_robot.provenance import package_digest
-from bistable_robot.scenes import CALLBACK_ENV, SETTING_NAMES
+from bistable_robot.model.scenes import CALLBACK_ENV, SETTING_NAMES
+from bistable_robot.physics.gait import Voltages
+from bistable_robot.sim import benches
+from bistable_robot.util.atomic import atomic_write, write_between_markers
+from bistable_robot.util.errors import SimulationError
+from bistable_robot.util.provenance import package_digest
 
 REFERENCE = {"timestep": 1.25e-5, "step_timestep": 3.125e-6}
 HALF_STEP_CHECK = {"timestep": 6.25e-6, "step_timestep": 1.5625e-6}
@@ -73,7 +73,7 @@ REST_SECONDS = 1.0
 TABLE_START, TABLE_END = "<!-- tables:start -->", "<!-- tables:end -->"
 SETTING_KEYS = ("step_timestep", *SETTING_NAMES)
 """The fields of a setting (besides its study), in label and CSV column order: the step
-bench's own timestep, then the fields of :class:`bistable_robot.scenes.SimSettings`."""
+bench's own timestep, then the fields of :class:`bistable_robot.model.scenes.SimSettings`."""
 
 
 def settings_grid() -> list[dict]:
@@ -116,7 +116,7 @@ def _overrides(setting: dict) -> dict:
 
 def _rest_speed(overrides: dict) -> float:
     """Largest shuttle speed (m/s) over the last half of a rest with no voltage at all."""
-    from bistable_robot.simulator import Simulator
+    from bistable_robot.sim.simulator import Simulator
 
     with Simulator("horizontal-paper", **overrides) as sim:
         steps = round(REST_SECONDS / sim.model.opt.timestep)
@@ -130,7 +130,7 @@ def _rest_speed(overrides: dict) -> float:
 
 def evaluate(setting: dict) -> dict:
     """Every output under one setting, with its cost and failure (if any)."""
-    from bistable_robot.simulator import simulate
+    from bistable_robot.sim.simulator import simulate
 
     overrides = _overrides(setting)
     row = dict(setting)

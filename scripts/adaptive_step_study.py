@@ -18,9 +18,9 @@ import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from bistable_robot.atomic import write_between_markers
-from bistable_robot.provenance import package_digest
-from bistable_robot.scenes import CALLBACK_ENV, FINE_WINDOW_S
+from bistable_robot.model.scenes import CALLBACK_ENV, FINE_WINDOW_S
+from bistable_robot.util.atomic import write_between_markers
+from bistable_robot.util.provenance import package_digest
 
 POINTS = [
     ("horizontal-paper", 0.1, 3),
@@ -41,7 +41,7 @@ START, END = "<!-- adaptive:start -->", "<!-- adaptive:end -->"
 
 def crawl(scenario: str, frequency: float, cycles: int, window: float) -> dict:
     """One crawl: all-fine for ``window`` 0, else the default coarse step after that window."""
-    from bistable_robot.simulator import simulate
+    from bistable_robot.sim.simulator import simulate
 
     steps = {"coarse_timestep": 0.0} if window == 0 else {"fine_window_s": window}
     summary = simulate(scenario, frequency=frequency, cycles=cycles, **steps).summary

@@ -13,8 +13,8 @@ Each pair runs the same work twice, one after the other, on the same ``--workers
   ``cycles="auto"`` for the sweep.
 
 The sweep is ``bistable-robot sweep --frequencies 0.1,0.2,0.5,0.8,1,1.5,2 --param
-bias_m=0.004,0.0045`` (:func:`bistable_robot.sweep.run_sweep`, a temporary CSV); the table is
-:func:`bistable_robot.validation.validate` (every row); the env is
+bias_m=0.004,0.0045`` (:func:`bistable_robot.studies.sweep.run_sweep`, a temporary CSV); the table is
+:func:`bistable_robot.studies.validation.validate` (every row); the env is
 ``BistableRobot/HorizontalPaper-v0`` at its 10 ms control period under the reference gait
 policy for 20 s of robot time. Wall seconds (the env: env steps per second) and the ratio
 now / before; the sweep's speeds are compared point by point (largest relative difference).
@@ -29,9 +29,9 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from bistable_robot.atomic import atomic_write
-from bistable_robot.scenes import CALLBACK_ENV
-from bistable_robot.sweep import default_cycles, run_sweep
+from bistable_robot.model.scenes import CALLBACK_ENV
+from bistable_robot.studies.sweep import default_cycles, run_sweep
+from bistable_robot.util.atomic import atomic_write
 
 FIG11_FREQUENCIES = [0.1, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0]
 FIG11_BIASES = [0.004, 0.0045]
@@ -73,7 +73,7 @@ def sweep(before: bool, workers: int) -> dict:
 
 
 def validate(before: bool, workers: int) -> dict:
-    from bistable_robot import validation
+    from bistable_robot.studies import validation
 
     _with_callback("python" if before else None)
     pool = ProcessPoolExecutor(max_workers=workers)
@@ -89,7 +89,7 @@ def env_rate(before: bool) -> dict:
     from bistable_robot.envs.reference_policy import GaitPolicy
 
     import bistable_robot  # noqa: F401  (registers the ids)
-    from bistable_robot.gait import Gait
+    from bistable_robot.physics.gait import Gait
 
     kwargs = {"callback": "python", "coarse_timestep": 0.0} if before else {}
     with gym.make("BistableRobot/HorizontalPaper-v0", **kwargs) as env:

@@ -4,7 +4,7 @@ shaded or plain), headless, in this one process.
 Usage: .venv/bin/python scripts/bench_render.py [--seconds 2] [--width 640] [--height 480]
        [--output-dir out/bench_render]
 
-Each cell is one :func:`bistable_robot.render.render_video` run of the default gait at 1 Hz:
+Each cell is one :func:`bistable_robot.show.render.render_video` run of the default gait at 1 Hz:
 ``rendering_fps`` (frames over the whole run's wall time, simulation and encoding included) and
 ``draw_fps`` (frames over the time spent drawing, overlaying and encoding alone). Prints a
 markdown table and one JSON object (every number, with the inputs) last.
@@ -15,7 +15,7 @@ import json
 import os
 import platform
 
-from bistable_robot.render import choose_gl_backend
+from bistable_robot.show.render import choose_gl_backend
 
 SCENES = ("horizontal-paper", "vertical-acrylic", "gap-acrylic", "vertical-acrylic-payload")
 """The paper's scenes: crawling, climbing, the 4 mm gap, the 10 g payload."""
@@ -35,7 +35,7 @@ def main() -> None:
     parser.add_argument("--output-dir", default="out/bench_render", help="where the videos go")
     args = parser.parse_args()
     backend = choose_gl_backend()
-    from bistable_robot.render import render_video
+    from bistable_robot.show.render import render_video
 
     cells = []
     for scene in SCENES:

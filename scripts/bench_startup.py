@@ -15,7 +15,7 @@ import hook), so the command imports what it imports in its own order, as it doe
 
 Cold: every sample with its own empty table cache (``BISTABLE_ROBOT_CACHE`` a new empty
 folder); warm: one cache filled by a run that is not counted. ``import``: a child that only
-runs ``import bistable_robot.simulator``, timed the same way. Prints one JSON object of
+runs ``import bistable_robot.sim.simulator``, timed the same way. Prints one JSON object of
 seconds, each ``{"min", "median", "max"}``.
 
 Python's bytecode is cached as an installed package has it: the children write and read
@@ -33,8 +33,8 @@ import sys
 import tempfile
 import time
 
-from bistable_robot import gl_backend
-from bistable_robot.disk_cache import CACHE_ENV
+from bistable_robot.util import gl_backend
+from bistable_robot.util.disk_cache import CACHE_ENV
 
 CRAWL = """
 import importlib.abc, importlib.machinery, os, sys, time
@@ -69,7 +69,7 @@ sys.exit("no physics step was taken")
 IMPORT = """
 import sys, time
 start, out = float(sys.argv[1]), sys.argv[2]
-import bistable_robot.simulator
+import bistable_robot.sim.simulator
 with open(out, "w") as f:
     f.write(repr(time.time() - start))
 """

@@ -9,7 +9,7 @@ repeats are reported, and each ratio is taken between medians). Every path steps
 scene under constant controls (the push of the gait's first phase) in a bare ``mj_step`` loop:
 
 - ``python``: the full model, the shuttle's Python callback (``settings.callback="python"``);
-- ``compiled``: the same model, its compiled twin (``callback="compiled"``, bistable_robot/law.c);
+- ``compiled``: the same model, its compiled twin (``callback="compiled"``, bistable_robot/sim/law.c);
 - ``builtin``: the same scene with ``robot_builtin.xml`` (a built-in servo on the shuttle,
   lag-free pads): built-in actuators, no callback;
 - ``bare``: the full model with no callback installed (the user actuators get MuJoCo's
@@ -22,7 +22,7 @@ membrane on the links (``membrane_on_links=True``, the 2-D table) against the de
 actuator bench (no contacts, where the loaded robot is not thrown), and the default membrane
 (its Maxwell branches) against the paper's one-branch law (``branch_count=1``).
 The sweep is ``bistable-robot sweep --frequencies 0.1,0.2,0.5,0.8,1,1.5,2 --param
-bias_m=0.004,0.0045`` through :func:`bistable_robot.sweep.run_sweep` on two processes, into a
+bias_m=0.004,0.0045`` through :func:`bistable_robot.studies.sweep.run_sweep` on two processes, into a
 temporary CSV, once per callback. Prints one JSON object (and writes it with ``-o``).
 """
 
@@ -36,12 +36,12 @@ from pathlib import Path
 import mujoco
 from bistable_robot.models import MODELS_DIR
 
-from bistable_robot.atomic import atomic_write
-from bistable_robot.design import calibrated_design
-from bistable_robot.gait import Voltages
-from bistable_robot.model_builder import build_model
-from bistable_robot.scenes import SimSettings
-from bistable_robot.simulator import SCENARIOS, Simulator, simulate
+from bistable_robot.model.design import calibrated_design
+from bistable_robot.model.scenes import SimSettings
+from bistable_robot.physics.gait import Voltages
+from bistable_robot.sim.model_builder import build_model
+from bistable_robot.sim.simulator import SCENARIOS, Simulator, simulate
+from bistable_robot.util.atomic import atomic_write
 
 PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)
 FIG11_FREQUENCIES = [0.1, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0]
@@ -108,7 +108,7 @@ def _spread(rates: list[float]) -> dict:
 
 
 def sweep_wall_s(callback: str) -> dict:
-    from bistable_robot.sweep import default_cycles, run_sweep
+    from bistable_robot.studies.sweep import default_cycles, run_sweep
 
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()

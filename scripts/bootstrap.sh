@@ -9,7 +9,7 @@ python="${PYTHON:-python3}"
 
 # Debian packages for headless video: libosmesa6 is MuJoCo's software OpenGL (MUJOCO_GL=osmesa),
 # ffmpeg the encoder mediapy calls (and ffprobe, to check videos); gcc and libc6-dev build the
-# compiled actuator law (callback="compiled", bistable_robot/law.c) once per machine. Checked
+# compiled actuator law (callback="compiled", bistable_robot/sim/law.c) once per machine. Checked
 # with dpkg first so later runs cost no apt call. Skipped where there is no dpkg (not Debian):
 # the renderer then falls back to EGL and to the imageio-ffmpeg wheel's binary, and without a
 # C compiler the compiled law falls back to the Python callback with a warning.

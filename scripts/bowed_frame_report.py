@@ -10,7 +10,7 @@ About 40 minutes on 2 cores (each fit's release time is a search over MuJoCo cra
 For each rail width of :data:`RAIL_WIDTHS_M` (clamped rails, the estimate of
 ``scripts/frame_compliance.py``):
 
-1. The bow at the links, ``inward_m`` of :func:`bistable_robot.frame.bias_change` on the
+1. The bow at the links, ``inward_m`` of :func:`bistable_robot.physics.frame.bias_change` on the
    calibrated design's h = 4 mm mechanism: an input, not a fit (the paper gives no rail width).
 2. The priors with that bow, fitted to the paper's six calibration data (``calibrate``, the
    same rows as ``scripts/calibrate.py``; never a Bi-DEA force). If no pad release time reaches
@@ -32,11 +32,13 @@ from concurrent.futures import ProcessPoolExecutor
 from importlib.metadata import version
 from pathlib import Path
 
-from bistable_robot import calibrated_design, frame, validation
-from bistable_robot.atomic import atomic_write
-from bistable_robot.bench import PAPER_BENCH
-from bistable_robot.calibration import calibrate
-from bistable_robot.design import RobotDesign
+from bistable_robot import calibrated_design
+from bistable_robot.model.design import RobotDesign
+from bistable_robot.physics import frame
+from bistable_robot.studies import validation
+from bistable_robot.studies.bench import PAPER_BENCH
+from bistable_robot.studies.calibration import calibrate
+from bistable_robot.util.atomic import atomic_write
 
 RAIL_WIDTHS_M = (5e-3, 4e-3, 3.5e-3, 3e-3)
 """Assumed rail widths (the paper gives none; ``docs/frame_compliance.md``), widest first.

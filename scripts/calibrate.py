@@ -6,7 +6,7 @@ Runs ``calibrate(RobotDesign(), PAPER_BENCH)`` (the priors and the paper's six d
 rows) and writes bistable_robot/data/calibration.json (the package reads it at run time): the
 fitted values, the data they were fitted to with sources, what the calibrated model gives for
 each datum, the assumptions of the fit and the fit's report. See
-bistable_robot/calibration.py for the method.
+bistable_robot/studies/calibration.py for the method.
 """
 
 import argparse
@@ -14,10 +14,11 @@ import json
 from pathlib import Path
 
 import bistable_robot
-from bistable_robot.atomic import atomic_write
-from bistable_robot.bench import PAPER_BENCH
-from bistable_robot.calibration import CALIBRATION_FILE, calibrate, paper_record
-from bistable_robot.design import RobotDesign
+from bistable_robot.model.calibration_record import CALIBRATION_FILE
+from bistable_robot.model.design import RobotDesign
+from bistable_robot.studies.bench import PAPER_BENCH
+from bistable_robot.studies.calibration import calibrate, paper_record
+from bistable_robot.util.atomic import atomic_write
 
 DEFAULT = Path(bistable_robot.__file__).parent / "data" / CALIBRATION_FILE
 

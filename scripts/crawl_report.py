@@ -29,9 +29,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import bistable_robot
-from bistable_robot.atomic import atomic_write
-from bistable_robot.scenes import CALLBACK_ENV
-from bistable_robot.simulator import SCENARIOS, simulate
+from bistable_robot.model.scenes import CALLBACK_ENV
+from bistable_robot.sim.simulator import SCENARIOS, simulate
+from bistable_robot.util.atomic import atomic_write
 
 PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}
 VARIANTS = {

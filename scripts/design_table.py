@@ -2,7 +2,7 @@
 
 Usage: .venv/bin/python scripts/design_table.py
 
-Reads the library only: the fields and their order from :class:`bistable_robot.design.RobotDesign`,
+Reads the library only: the fields and their order from :class:`bistable_robot.model.design.RobotDesign`,
 the priors from ``RobotDesign()``, the package's default robot from ``calibrated_design()``,
 each default's source from the fields' ``source`` metadata, and, for a fitted field, the datum it
 was fitted to from the stored calibration report (``bistable_robot/data/calibration.json``).
@@ -11,9 +11,9 @@ Writes the table between the markers of ``docs/design.md`` and the default desig
 
 from pathlib import Path
 
-from bistable_robot.atomic import atomic_write
-from bistable_robot.calibration import load
-from bistable_robot.design import RobotDesign, calibrated_design, field_sources
+from bistable_robot.model.calibration_record import load
+from bistable_robot.model.design import RobotDesign, calibrated_design, field_sources
+from bistable_robot.util.atomic import atomic_write
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 BEGIN, END = "<!-- design table: scripts/design_table.py -->", "<!-- end of design table -->"

@@ -2,7 +2,7 @@
 
 Usage: .venv/bin/python scripts/designer_response.py [--workers N]
 
-Two sweeps of the library (:func:`bistable_robot.sweep.run_sweep`, resumable: a rerun skips the
+Two sweeps of the library (:func:`bistable_robot.studies.sweep.run_sweep`, resumable: a rerun skips the
 points already in the CSVs) on the calibrated robot:
 
 - the drawn link width (``mechanism.link_width_m``, the width cut; the links bend with it less
@@ -21,9 +21,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from bistable_robot.design import calibrated_design
-from bistable_robot.scenes import run_inputs
-from bistable_robot.sweep import run_sweep
+from bistable_robot.model.design import calibrated_design
+from bistable_robot.model.scenes import run_inputs
+from bistable_robot.studies.sweep import run_sweep
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 OUT = DOCS / "designer"

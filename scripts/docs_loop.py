@@ -19,8 +19,8 @@ import sys
 import time
 from pathlib import Path
 
-from bistable_robot.atomic import atomic_write, write_between_markers
-from bistable_robot.provenance import package_digest
+from bistable_robot.util.atomic import atomic_write, write_between_markers
+from bistable_robot.util.provenance import package_digest
 
 ROOT = Path(__file__).resolve().parents[1]
 ORDER = (

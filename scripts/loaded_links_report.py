@@ -25,13 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
-from bistable_robot import bidea, validation
-from bistable_robot.atomic import atomic_write
-from bistable_robot.bench import PAPER_BENCH
-from bistable_robot.calibration import _link_width_root, calibrate
-from bistable_robot.design import RobotDesign, calibrated_design
-from bistable_robot.errors import SimulationError
-from bistable_robot.paper import number
+from bistable_robot.model.design import RobotDesign, calibrated_design
+from bistable_robot.physics import bidea
+from bistable_robot.studies import validation
+from bistable_robot.studies.bench import PAPER_BENCH
+from bistable_robot.studies.calibration import _link_width_root, calibrate
+from bistable_robot.studies.paper import number
+from bistable_robot.util.atomic import atomic_write
+from bistable_robot.util.errors import SimulationError
 
 CRAWL_ROWS = {"speed_horizontal_paper_1hz", "speed_vertical_acrylic_max", "trend_speed_peak_1hz"}
 DEVICE_ROWS = [
@@ -118,7 +119,7 @@ def _fit_release_time(design: RobotDesign) -> tuple[RobotDesign, dict]:
 
 
 def _crawl(design: RobotDesign) -> dict:
-    from bistable_robot.simulator import simulate
+    from bistable_robot.sim.simulator import simulate
 
     try:
         summary = simulate("horizontal-paper", frequency=1.0, cycles=4, design=design).summary

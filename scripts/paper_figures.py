@@ -2,7 +2,7 @@
 
 Usage: .venv/bin/python scripts/paper_figures.py [--output-dir docs] [--workers 2]
 
-Runs every bench and scene behind the validation table once (bistable_robot.validation.RUNS,
+Runs every bench and scene behind the validation table once (bistable_robot.studies.validation.RUNS,
 in parallel), plus one sensitivity line for Fig. 11 (the pads' release time the paper's speeds
 imply, 0.12 s, FIELD_NOTES section 5; labelled as such, not used anywhere else). Writes into
 ``<output-dir>/figures/`` one PNG per figure and the CSV of exactly the numbers it plots, and
@@ -26,11 +26,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bistable_robot import pad, validation
-from bistable_robot.atomic import atomic_write, write_between_markers
-from bistable_robot.bench import PAD_VOLTAGE_V
-from bistable_robot.design import calibrated_design
-from bistable_robot.provenance import package_digest
+from bistable_robot.model.design import calibrated_design
+from bistable_robot.physics import pad
+from bistable_robot.studies import validation
+from bistable_robot.studies.bench import PAD_VOLTAGE_V
+from bistable_robot.util.atomic import atomic_write, write_between_markers
+from bistable_robot.util.provenance import package_digest
 
 LABELS = {"idea": "I-DEA", "h4": "Bi-DEA h = 4 mm", "h4.5": "Bi-DEA h = 4.5 mm"}
 SENSITIVITY = {"pads.release_time_s": 0.12}
@@ -38,7 +39,7 @@ TABLE_START, TABLE_END = "<!-- table:start -->", "<!-- table:end -->"
 
 
 def _sensitivity_crawl(frequency: float) -> dict:
-    from bistable_robot.simulator import simulate
+    from bistable_robot.sim.simulator import simulate
 
     cycles = 3 if frequency < 0.5 else 4
     return simulate("horizontal-paper", frequency=frequency, cycles=cycles, **SENSITIVITY).summary

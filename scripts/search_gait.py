@@ -1,6 +1,6 @@
 """Search the gait's parameters for crawl speed on the gymnasium env, with a (1+lambda) evolution strategy.
 
-The gait is the Fig. 9c square wave (:class:`bistable_robot.gait.Gait`) played by
+The gait is the Fig. 9c square wave (:class:`bistable_robot.physics.gait.Gait`) played by
 :class:`bistable_robot.envs.reference_policy.GaitPolicy` on ``BistableRobot/HorizontalPaper-v0``
 (or another scenario's id). Searched, in a unit box mapped to physical ranges:
 
@@ -94,7 +94,7 @@ def evaluate(env_id: str, params: dict, seconds: float) -> dict:
     from bistable_robot.envs.reference_policy import GaitPolicy
 
     import bistable_robot  # noqa: F401  (registers the BistableRobot/ ids)
-    from bistable_robot.gait import Gait
+    from bistable_robot.physics.gait import Gait
 
     started = time.perf_counter()
     if _ENV is None or _ENV.spec.id != env_id:
@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("need evaluations >= initial >= 1, offspring >= 1 and workers >= 1")
 
     from bistable_robot import __version__
-    from bistable_robot.gait import Gait
+    from bistable_robot.physics.gait import Gait
 
     started = time.perf_counter()
     rng = np.random.default_rng(args.seed)

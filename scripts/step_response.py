@@ -28,8 +28,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bistable_robot import benches
-from bistable_robot.atomic import atomic_write
+from bistable_robot.sim import benches
+from bistable_robot.util.atomic import atomic_write
 
 ACTUATORS = {"I-DEA": None, "h = 4 mm": 4e-3, "h = 4.5 mm": 4.5e-3}
 VARIANTS = {

@@ -3,14 +3,15 @@ tornado chart of the priors, for docs/validation.md.
 
 Usage: .venv/bin/python scripts/trust_report.py [--output-dir docs] [--workers 2] [--samples 32] [--seed 0]
 
-Runs, on one process pool, the leave-one-out folds (:mod:`bistable_robot.cross_validation`)
-and the calibrated Sobol' samples of the unpinned priors (:mod:`bistable_robot.intervals`);
+Runs, on one process pool, the leave-one-out folds (:mod:`bistable_robot.studies.cross_validation`)
+and the calibrated Sobol' samples of the unpinned priors (:mod:`bistable_robot.studies.intervals`);
 each finished fold or sample is appended to ``<output-dir>/trust/cases.jsonl`` and reused by a
 rerun with the same inputs and code. Writes ``<output-dir>/trust/cross_validation.json`` and
 ``intervals.json`` (every number, with the seed, the sample size and the code digest),
 ``bistable_robot/data/speed_bands.json`` (the speed bands, for the sweep command's figure),
 ``<output-dir>/figures/sensitivity.png`` with ``sensitivity.csv`` (the values it plots: each
-prediction with each prior at either end of its range, :func:`bistable_robot.intervals.oat_cases`), and
+prediction with each prior at either end of its range,
+:func:`bistable_robot.studies.intervals.oat_cases`), and
 replaces the section between the trust markers of ``<output-dir>/validation.md``. Exits 3 if
 a fold or a sample's run failed. About 40 minutes on 2 cores from an empty cases file.
 """
@@ -33,15 +34,15 @@ import matplotlib.pyplot as plt
 from matplotlib.transforms import blended_transform_factory
 
 import bistable_robot
-from bistable_robot import cross_validation, intervals
-from bistable_robot.atomic import atomic_write, write_between_markers
-from bistable_robot.calibration import RELEASE_BRACKET_S
-from bistable_robot.cases import CaseStore, run_cases
-from bistable_robot.design import calibrated_design
-from bistable_robot.provenance import package_digest
-from bistable_robot.sweep import default_executor, stop_executor
-from bistable_robot.sweep_plot import SPEED_BANDS_FILE
-from bistable_robot.validation import ROWS
+from bistable_robot.model.design import calibrated_design
+from bistable_robot.studies import cross_validation, intervals
+from bistable_robot.studies.calibration import RELEASE_BRACKET_S
+from bistable_robot.studies.cases import CaseStore, run_cases
+from bistable_robot.studies.sweep import default_executor, stop_executor
+from bistable_robot.studies.sweep_plot import SPEED_BANDS_FILE
+from bistable_robot.studies.validation import ROWS
+from bistable_robot.util.atomic import atomic_write, write_between_markers
+from bistable_robot.util.provenance import package_digest
 
 START, END = "<!-- trust:start -->", "<!-- trust:end -->"
 CEILING = re.compile(
@@ -195,7 +196,8 @@ def _markdown(folds: list[dict], summary: dict, table: list[dict], counts: dict,
         "",
         "![sensitivity](figures/sensitivity.png)",
         "",
-        f"The priors and their ranges: `bistable_robot.intervals.PRIORS`. Made by `scripts/trust_report.py`: "
+        "The priors and their ranges: `bistable_robot.studies.intervals.PRIORS`. "
+        f"Made by `scripts/trust_report.py`: "
         f"{computed} computed in this run ({wall_s / 60:.1f} min on {os.cpu_count()} cores), the others read "
         "back from `docs/trust/cases.jsonl`, where every fold and sample is kept.",
     ]
@@ -250,7 +252,7 @@ def main() -> int:
               "tornado": ranking, "speed_bands_mm_s": bands,
               "priors": [p.__dict__ for p in intervals.PRIORS], **provenance}  # fmt: skip
     atomic_write(trust / "intervals.json", json.dumps(record, indent=2) + "\n")
-    # The same bands for the sweep command's figure (bistable_robot.sweep_plot), in the package.
+    # The same bands for the sweep command's figure (bistable_robot.studies.sweep_plot), in the package.
     bands_file = Path(bistable_robot.__file__).parent / "data" / SPEED_BANDS_FILE
     atomic_write(bands_file, json.dumps({"bands": bands, **provenance}, indent=2) + "\n")
     _tornado_figure(ranking, defaults, figures)

@@ -1,7 +1,7 @@
 """Independent numerical elastica for the tests (no elliptic integrals, no beam.py).
 
 Two references for a link clamped along +x at the origin and at ``(x_end, y_end)``, in
-the units of ``bistable_robot.beam`` (length L, force EI/L**2, energy EI/L):
+the units of ``bistable_robot.physics.beam`` (length L, force EI/L**2, energy EI/L):
 
 * :func:`solve_elastica`: ``scipy.integrate.solve_bvp`` on ``theta, m = theta', x, y``
   with the end force ``(fx, fy)`` as unknown parameters. With ``rho = EI/(EA L**2) > 0``

@@ -44,7 +44,7 @@ ends fixed the load is conservative and the solutions are stationary points of
 ``F_M``; the load's work potential ``-q_hat (A + cos(th0) d/(2 L))`` gives ``F_M``
 exactly. At fixed d, ``dPi/dq = -4 A L**2`` (m**2), Pi being stationary in the shape.
 
-Mechanism (geometry as ``bistable_robot.mechanism``): the guided end is at
+Mechanism (geometry as ``bistable_robot.physics.mechanism``): the guided end is at
 ``(1 - d/L sin th0, -d/L cos th0)``, ``th0 = atan(h/span)``, and
 ``F_M = -4 (EI/L**2) (fx sin th0 + fy cos th0)`` in N. :func:`reference_loaded_force`
 follows the branch from the unloaded two-inflection shape at d = h and marks with NaN
@@ -257,7 +257,7 @@ def continue_path(solve, start, previous, targets, *, min_step):
 
 class _Link:
     """One link of the mechanism ``params`` (geometry in m, see the module docstring of
-    ``bistable_robot.mechanism``): continuation in d and in q, counting solves."""
+    ``bistable_robot.physics.mechanism``): continuation in d and in q, counting solves."""
 
     def __init__(self, params, axial_stretch):
         self.length, self.h, self.th0 = params.link_length_m, params.bias_m, params.as_cut_angle_rad
@@ -343,7 +343,7 @@ def loaded_path(params, d, line_load_n_per_m, *, axial_stretch, path="held"):
 
     Args:
         params: Object with ``bias_m, link_length_m, as_cut_angle_rad, axial_compliance,
-            bending_stiffness_n_m2`` (e.g. ``bistable_robot.mechanism.MechanismParams``).
+            bending_stiffness_n_m2`` (e.g. ``bistable_robot.physics.mechanism.MechanismParams``).
         d: Shuttle displacements, m (array).
         line_load_n_per_m: q, N/m of current length (positive toward the shuttle motion).
         axial_stretch: Reissner rod with ``rho = params.axial_compliance`` if True.

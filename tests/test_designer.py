@@ -8,16 +8,16 @@ import warnings
 import numpy as np
 import pytest
 
-from bistable_robot import pad
-from bistable_robot.bench import PAPER_BENCH, BenchRow
-from bistable_robot.calibration import calibrate
-from bistable_robot.design import RobotDesign, calibrated_design
-from bistable_robot.drive import Drive
-from bistable_robot.errors import NoSwitchWarning
-from bistable_robot.gait import Voltages
-from bistable_robot.mechanism import MechanismParams, mechanism_force
-from bistable_robot.scenes import run_inputs
-from bistable_robot.simulator import Simulator, _switching, simulate
+from bistable_robot.model.design import RobotDesign, calibrated_design
+from bistable_robot.model.scenes import run_inputs
+from bistable_robot.physics import pad
+from bistable_robot.physics.drive import Drive
+from bistable_robot.physics.gait import Voltages
+from bistable_robot.physics.mechanism import MechanismParams, mechanism_force
+from bistable_robot.sim.simulator import Simulator, _switching, simulate
+from bistable_robot.studies.bench import PAPER_BENCH, BenchRow
+from bistable_robot.studies.calibration import calibrate
+from bistable_robot.util.errors import NoSwitchWarning
 
 # --- drawn width, kerf loss -----------------------------------------------------------------
 
@@ -231,7 +231,7 @@ def test_a_crawl_whose_shuttle_never_switches_says_so_on_stderr(capsys):
 
 
 def test_a_design_file_with_a_drawn_width_but_no_loss_says_how_it_is_read(tmp_path):
-    from bistable_robot.design import load_design
+    from bistable_robot.model.design import load_design
 
     drawn = tmp_path / "drawn.toml"
     drawn.write_text("[mechanism]\nlink_width_m = 5e-4\n")
@@ -249,7 +249,7 @@ def test_a_design_file_with_a_drawn_width_but_no_loss_says_how_it_is_read(tmp_pa
 
 def test_sweep_legend_shows_lengths_in_mm_without_float_noise():
     # A value read back from the sweep CSV is a float's repr: the legend must not show its noise.
-    from bistable_robot.sweep_plot import _label
+    from bistable_robot.studies.sweep_plot import _label
 
     assert (
         _label("mechanism.link_width_m", repr(0.45 * 1e-3 * 1.0000000000000002)) == "link_width_m = 0.45 mm"

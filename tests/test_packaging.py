@@ -31,7 +31,7 @@ def test_wheel_carries_models_envs_and_calibration(tmp_path):
     assert "bistable_robot/models/__init__.py" in names
     assert "bistable_robot/models/README.md" in names
     assert "bistable_robot/data/calibration.json" in names
-    assert "bistable_robot/law.c" in names  # the compiled law's source, built on first use
+    assert "bistable_robot/sim/law.c" in names  # the compiled law's source, built on first use
     # Every MJCF file of models/ is in the wheel.
     for xml in (ROOT / "models").rglob("*.xml"):
         assert f"bistable_robot/models/{xml.relative_to(ROOT / 'models').as_posix()}" in names

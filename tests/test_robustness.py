@@ -11,9 +11,9 @@ import pytest
 from bistable_robot.envs import ENV_IDS
 
 import bistable_robot  # noqa: F401  (registers the env ids)
-from bistable_robot.atomic import atomic_write
-from bistable_robot.gait import Gait
-from bistable_robot.simulator import Simulator
+from bistable_robot.physics.gait import Gait
+from bistable_robot.sim.simulator import Simulator
+from bistable_robot.util.atomic import atomic_write
 
 LONG_RUN_STEPS = 10_000
 SHORT_RUN_STEPS = 2_000
@@ -29,7 +29,7 @@ without adhesion leaves its wall in 45 ms), a fifth of it."""
 def test_env_under_random_actions_stays_finite_or_terminates_properly(env_id, steps):
     """10^4 env steps (100 s of robot time; 2 x 10^3 on the other scenes) of uniform random
     voltages, on the compiled law (bit-identical to the Python callback:
-    tests/test_compiled.py). Every observation is
+    tests/sim/test_compiled.py). Every observation is
     finite and inside the observation space (the shuttle once passed its soft stop by 1 mm,
     outside a space that claimed the stops as bounds); every episode ends by leaving the
     substrate, by the time limit, or by a divergence that is reported in info (MuJoCo
@@ -90,9 +90,9 @@ def test_same_inputs_give_bit_identical_results_run_to_run():
 def test_interpreter_exit_with_open_envs_prints_no_traceback():
     # Two rendering envs and a simulator left open: exit must stay quiet (FIELD_NOTES 3.10).
     code = (
-        "from bistable_robot.render import choose_gl_backend; choose_gl_backend()\n"
+        "from bistable_robot.show.render import choose_gl_backend; choose_gl_backend()\n"
         "import gymnasium as gym, bistable_robot\n"
-        "from bistable_robot.simulator import Simulator\n"
+        "from bistable_robot.sim.simulator import Simulator\n"
         "envs = [gym.make(i, render_mode='rgb_array', width=64, height=48)\n"
         "        for i in ('BistableRobot/GapAcrylic-v0', 'BistableRobot/HorizontalPaper-v0')]\n"
         "for env in envs:\n"
