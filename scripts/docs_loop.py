@@ -32,6 +32,7 @@ ORDER = (
     ("accuracy_study", "docs/accuracy.md's tables and figure"),
     ("adaptive_step_study", "docs/accuracy.md's adaptive-step table"),
     ("crawl_report", "docs/crawl_report.md and its figures"),
+    ("readme_still", "docs/figures/readme_still.png, the README's picture (a frame of the video)"),
     ("designer_response", "docs/designer.md and docs/designer/ (drawn link width, pad size)"),
     ("loaded_links_report", "docs/loaded_links/"),
     ("bowed_frame_report", "docs/bowed_frame/"),
