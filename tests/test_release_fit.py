@@ -58,6 +58,6 @@ def test_a_walk_through_scatter_takes_the_long_step(crawls):
     # A residual that moves away from zero between points (the crawls' scatter) must not stall
     # the walk at its least step: from 0.18 s to the bracket's end in halvings.
     crawls.law = lambda release: ROW.speed_m_s * (0.5 + 0.01 * math.sin(400.0 * release))
-    with pytest.raises(ValueError, match="at 0.03 s"):
+    with pytest.raises(ValueError, match=r"at 0\.03 s"):
         calibration._fit_release_time(RobotDesign(), [ROW])
     assert len(crawls.seen) <= 6
