@@ -1,4 +1,5 @@
-"""The README's python snippets run as written, headless, in a fresh interpreter.
+"""The README's python snippets run as written, headless, in a fresh interpreter; the numbers
+the README and the hand-written docs quote are those the scripts wrote; their links resolve.
 
 Each ```` ```python ```` block of README.md is written verbatim into a script in an empty folder
 and run by a new Python process, with ``MUJOCO_GL``, ``DISPLAY`` and ``WAYLAND_DISPLAY`` unset:
@@ -21,7 +22,11 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+DOCS = ROOT / "docs"
+HAND_WRITTEN = ("cli.md", "crawl_model.md", "envs.md", "index.md", "layout.md", "performance.md")
+"""The docs written by hand (the others are written by scripts in scripts/)."""
 
 SLOW = {
     "run_sweep(": "16 crawl runs (4 link widths x 2 release times x 2 frequencies) on every core: tens "
@@ -88,9 +93,10 @@ def _doc(name: str):
     return json.loads(path.read_text())
 
 
-def _measured_claims() -> list[tuple[str, str]]:
-    """(the file, the text README.md must hold): each measured or derived number of the README
-    formatted from the file a script wrote, rounded as printed (the rounding is the tolerance)."""
+def _measured_claims() -> list[tuple[str, str, str]]:
+    """(the document, the file, the text the document must hold): each measured or derived number
+    of the README and of the hand-written docs, formatted from the file a script wrote, rounded as
+    printed (the rounding is the tolerance)."""
     design = _doc("docs/design.toml")  # scripts/design_table.py: the calibrated design
     drive, membrane = design["drive"], design["membrane"]
     farads, amps = drive["sector_capacitance_f"], drive["current_limit_a"]
@@ -112,24 +118,29 @@ def _measured_claims() -> list[tuple[str, str]]:
     cost = _doc("docs/bench_converged_cost.json")
     sweep, validate, env = cost["sweep"], cost["validate"], cost["env"]
     k = {name: f"{rate[name]['median'] / 1e3:.1f} k" for name in ("compiled", "python", "builtin")}
-    return [
-        ("docs/design.toml", f"each sector is a {farads * 1e9:.1f} nF capacitor"),
-        ("docs/design.toml", f"(4 kV in about {farads * 4e3 / amps * 1e3:.0f} ms)"),
-        ("docs/design.toml", f"bled off in {drive['bleed_resistance_ohm'] * farads:.1g} s"),
-        ("docs/design.toml", f"spectrum of times ({min(times) * 1e3:g} ms to {max(times):.1g} s)"),
+    trust = [  # the README's "How far to trust it", and docs/crawl_model.md
         ("calibration.json", f"it comes to {release:.3f} s"),
         ("docs/crawl_report.jsonl", f"predictions: {speeds}"),
         ("docs/validation.json", f"climb of {climb['sim']:.2f} mm/s at 1 Hz against the paper's "
          f"{climb['paper']:g}"),
         ("docs/trust/intervals.json", f"of {intervals['n']} samples of the priors no datum pins, only "
          f"{calibrated} can be calibrated to it at all, and only {kept} of those keep the peak at 1 Hz"),
+    ]  # fmt: skip
+    crawl_model = [
+        ("docs/design.toml", f"each sector is a {farads * 1e9:.1f} nF capacitor"),
+        ("docs/design.toml", f"(4 kV in about {farads * 4e3 / amps * 1e3:.0f} ms)"),
+        ("docs/design.toml", f"bled off in {drive['bleed_resistance_ohm'] * farads:.1g} s"),
+        ("docs/design.toml", f"spectrum of times ({min(times) * 1e3:g} ms to {max(times):.1g} s)"),
+        *trust,
         ("docs/loaded_links/loaded_links.json", f"it crawls {loaded:.2f} mm/s at 1 Hz"),
+    ]
+    performance = [
         ("docs/bench_step_rate.json", f"{k['compiled']} steps/s compiled against {k['python']} with the "
          f"Python callback ({rate['compiled']['median'] / rate['python']['median']:.1f} times) and "
          f"{k['builtin']} on built-in actuators"),
         ("docs/bench_step_rate.json", f"took {fig11['compiled']['wall_s']:.0f} s compiled against "
          f"{fig11['python']['wall_s']:.0f} s"),
-        ("docs/bench_converged_cost.json", f"it takes {sweep['now']['wall_s']:.1f} s against "
+        ("docs/bench_converged_cost.json", f"the sweep takes {sweep['now']['wall_s']:.1f} s against "
          f"{sweep['before']['wall_s']:.1f} s"),
         ("docs/bench_converged_cost.json", f"{sweep['ratio']:.2f} of it, every speed within "
          f"{sweep['largest_speed_difference'] * 100:.2f} %"),
@@ -138,12 +149,54 @@ def _measured_claims() -> list[tuple[str, str]]:
         ("docs/bench_converged_cost.json", f"{env['now']['env_steps_per_s']:.0f} against "
          f"{env['before']['env_steps_per_s']:.0f} env steps/s"),
     ]  # fmt: skip
+    return [
+        *(("README.md", source, claim) for source, claim in trust),
+        *(("docs/crawl_model.md", source, claim) for source, claim in crawl_model),
+        *(("docs/performance.md", source, claim) for source, claim in performance),
+    ]  # fmt: skip
 
 
-def test_the_readme_numbers_are_those_the_scripts_wrote():
-    # Each measured number of the README is the one in the file its script wrote (rerun the
-    # script, then update the README); the numbers the README does not claim this way it
-    # points at in docs/ (docs/accuracy.md and the like) or leaves out.
-    text = " ".join(README.read_text().split())  # one line: the README wraps its sentences
-    stale = [f"{source}: {claim!r}" for source, claim in _measured_claims() if claim not in text]
-    assert not stale, "README.md does not say:\n" + "\n".join(stale)
+@pytest.mark.parametrize("document", ["README.md", "docs/crawl_model.md", "docs/performance.md"])
+def test_the_numbers_are_those_the_scripts_wrote(document):
+    # Each measured number of the README and of the hand-written docs is the one in the file its
+    # script wrote (rerun the script, then update the sentence); the numbers they do not claim
+    # this way they point at in the generated docs (docs/accuracy.md and the like) or leave out.
+    text = " ".join((ROOT / document).read_text().split())  # one line: the sentences wrap
+    claims = [(source, claim) for where, source, claim in _measured_claims() if where == document]
+    assert claims
+    stale = [f"{source}: {claim!r}" for source, claim in claims if claim not in text]
+    assert not stale, f"{document} does not say:\n" + "\n".join(stale)
+
+
+def _links(path: Path) -> list[str]:
+    """The relative link targets of a markdown file (``[text](target)``, ``![alt](target)``)."""
+    targets = re.findall(r"\]\(([^)\s]+)\)", path.read_text())
+    return [t for t in targets if not re.match(r"[a-z]+:", t)]
+
+
+@pytest.mark.parametrize("document", ["README.md", *(f"docs/{name}" for name in HAND_WRITTEN)])
+def test_the_links_resolve(document):
+    # Every relative link of the README and of the hand-written docs names a file that exists
+    # and, with a #fragment, a heading of it (GitHub's anchors: lower case, punctuation dropped,
+    # spaces to hyphens).
+    path = ROOT / document
+    broken = []
+    for target in _links(path):
+        file, _, fragment = target.partition("#")
+        linked = (path.parent / file).resolve() if file else path
+        if not linked.is_file():
+            broken.append(target)
+        elif fragment:
+            headings = re.findall(r"^#+ (.+)$", linked.read_text(), flags=re.MULTILINE)
+            anchors = {re.sub(r"[^\w\- ]", "", h.strip().lower()).replace(" ", "-") for h in headings}
+            if fragment not in anchors:
+                broken.append(target)
+    assert not broken, f"{document}: links to nothing: {broken}"
+
+
+def test_the_docs_index_lists_every_doc():
+    index = DOCS / "index.md"
+    listed = {(DOCS / target.partition("#")[0]).resolve() for target in _links(index)}
+    docs = {path.resolve() for path in DOCS.rglob("*.md")} - {index.resolve()}
+    missing = sorted(str(path.relative_to(DOCS)) for path in docs - listed)
+    assert not missing, f"docs/index.md does not list {missing}"
