@@ -16,8 +16,8 @@ import json
 import sys
 from pathlib import Path
 
-from bistable_robot.util.atomic import atomic_write
 from bistable_robot.show.render import choose_gl_backend
+from bistable_robot.util.atomic import atomic_write
 
 ROOT = Path(__file__).resolve().parents[1]
 FPS = 30.0
@@ -27,10 +27,10 @@ FPS = 30.0
 def still(scenario: str, frequency: float, at_s: float, width: int, height: int, camera: str):
     """The frame of ``render``'s video at ``at_s`` (rounded to a frame) and what it shows."""
     backend = choose_gl_backend()  # before anything imports mujoco
-    from bistable_robot.util.provenance import package_digest
-    from bistable_robot.show.render import FrameRenderer
     from bistable_robot.model.scenes import run_inputs
+    from bistable_robot.show.render import FrameRenderer
     from bistable_robot.sim.simulator import Simulator
+    from bistable_robot.util.provenance import package_digest
 
     inputs = run_inputs(scenario, frequency=frequency)
     gait = inputs.gait
