@@ -10,23 +10,20 @@ exist only once :func:`register_envs` has run (``bistable_robot/__init__.py`` ca
     bistable_robot.envs.register_envs()
     env = gym.make("BistableRobot/HorizontalPaper-v0", render_mode="rgb_array")
 
-This module imports only gymnasium; MuJoCo and the simulator load when an env is made.
+This module imports gymnasium and the scenario registry; MuJoCo and the simulator load when an
+env is made.
 """
 
 from __future__ import annotations
 
 import gymnasium as gym
 
+from bistable_robot.model.scenes import SCENES
+
 NAMESPACE = "BistableRobot"
 
-ENV_IDS = {
-    "horizontal-paper": f"{NAMESPACE}/HorizontalPaper-v0",
-    "horizontal-acrylic": f"{NAMESPACE}/HorizontalAcrylic-v0",
-    "vertical-acrylic": f"{NAMESPACE}/VerticalAcrylic-v0",
-    "gap-acrylic": f"{NAMESPACE}/GapAcrylic-v0",
-    "vertical-acrylic-payload": f"{NAMESPACE}/VerticalAcrylicPayload-v0",
-}
-"""Scenario name (:data:`bistable_robot.sim.simulator.SCENARIOS`) -> gymnasium id."""
+ENV_IDS = {name: scenario.env_id for name, scenario in SCENES.items()}
+"""Scenario name (:data:`bistable_robot.model.scenes.SCENES`) -> gymnasium id."""
 
 ENTRY_POINT = "bistable_robot.envs.crawler_env:CrawlerEnv"
 

@@ -27,23 +27,56 @@ from bistable_robot.model.design import RobotDesign, calibrated_design
 from bistable_robot.physics.gait import Gait
 from bistable_robot.util.checks import require_in_range, unknown_name_error
 
-SCENARIOS = {
-    "horizontal-paper": "scene-horizontal-paper.xml",
-    "horizontal-acrylic": "scene-horizontal-acrylic.xml",
-    "vertical-acrylic": "scene-vertical-acrylic.xml",
-    "gap-acrylic": "scene-gap-acrylic.xml",
-    "vertical-acrylic-payload": "scene-vertical-acrylic-payload.xml",
-}
-"""The crawling scenarios of the paper (Figs. 10-11) and their files in ``models/``."""
 
-VERTICAL_SCENARIOS = ("vertical-acrylic", "vertical-acrylic-payload")
+@dataclass(frozen=True)
+class Scenario:
+    """One crawling scenario of the paper (Figs. 10-11): everything the package derives from
+    its name is here (the scene file, the substrate and its friction field, the gym id)."""
+
+    name: str
+    scene_file: str
+    """Its file in ``models/``."""
+    substrate: str
+    """The substrate the pads hold on (a :class:`~bistable_robot.model.design.Substrates` name)."""
+    vertical: bool = False
+    """A climb: gravity along the crawl axis, and the summary reports sliding back."""
+    gap: bool = False
+    """The 4 mm gap under a ceiling: the summary reports crossing and touching it."""
+    payload: bool = False
+    """A hanging payload (``scene.payload_mass_kg``) pulls the robot down the wall."""
+
+    @property
+    def env_id(self) -> str:
+        """Its gymnasium id, ``BistableRobot/<CamelCaseName>-v0``."""
+        return f"BistableRobot/{''.join(w.capitalize() for w in self.name.split('-'))}-v0"
+
+
+SCENES = {
+    s.name: s
+    for s in (
+        Scenario("horizontal-paper", "scene-horizontal-paper.xml", "paper"),
+        Scenario("horizontal-acrylic", "scene-horizontal-acrylic.xml", "acrylic"),
+        Scenario("vertical-acrylic", "scene-vertical-acrylic.xml", "acrylic", vertical=True),
+        Scenario("gap-acrylic", "scene-gap-acrylic.xml", "acrylic", gap=True),
+        Scenario(
+            "vertical-acrylic-payload", "scene-vertical-acrylic-payload.xml", "acrylic", vertical=True,
+            payload=True,
+        ),
+    )
+}  # fmt: skip
+"""The one registry of the crawling scenarios, by name."""
+
+SCENARIOS = {name: s.scene_file for name, s in SCENES.items()}
+"""Scenario name -> its file in ``models/`` (from :data:`SCENES`)."""
+
+VERTICAL_SCENARIOS = tuple(name for name, s in SCENES.items() if s.vertical)
 
 SCENE_ONLY_FIELDS = {
-    "scene.payload_mass_kg": ("vertical-acrylic-payload",),
-    "scene.gap_height_m": ("gap-acrylic",),
+    "scene.payload_mass_kg": tuple(n for n, s in SCENES.items() if s.payload),
+    "scene.gap_height_m": tuple(n for n, s in SCENES.items() if s.gap),
     **{
-        f"substrates.{name}_friction_coefficient": tuple(s for s in SCENARIOS if name in s.split("-"))
-        for name in ("paper", "acrylic")
+        f"substrates.{name}_friction_coefficient": tuple(n for n, s in SCENES.items() if s.substrate == name)
+        for name in sorted({s.substrate for s in SCENES.values()})
     },
 }
 """Design fields that act in some scenes only, and those scenes: an override of one in another

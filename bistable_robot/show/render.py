@@ -910,11 +910,14 @@ def render_video(
             ``reverse``, ...), checked by :func:`bistable_robot.model.scenes.run_inputs`.
 
     Returns:
-        ``frames``, ``width``, ``height`` (the 3-D view), ``panel_rows`` (0 without the panel),
-        ``video_width``, ``video_height`` (the file's), ``fps``, ``seconds`` (of video), ``camera``,
-        ``plain``, ``panel``, ``backend`` (MuJoCo's GL backend), ``wall_s`` (wall time of the
-        whole run, simulation included), ``rendering_fps`` (frames / ``wall_s``), ``draw_fps``
-        (frames per second of the drawing, panel and encoding alone) and ``output`` (a str).
+        ``frames`` (written), ``width``, ``height`` (the 3-D view), ``panel_rows`` (0 without the
+        panel), ``video_width``, ``video_height`` (the file's), ``fps``, ``seconds`` (of video),
+        ``camera``, ``plain``, ``panel``, ``backend`` (MuJoCo's GL backend), ``wall_s`` (wall time
+        of the whole run, simulation included), ``rendering_fps`` (frames / ``wall_s``),
+        ``draw_fps`` (frames per second of the drawing, panel and encoding alone), ``output`` (a
+        str), and ``fell``, ``fell_at_s``, ``fell_reason`` as ``simulate`` gives them: a robot
+        that leaves its substrate (the gait loop's test, :meth:`Simulator.run_to`) ends the
+        video at the frame that shows it.
 
     Raises:
         ValueError: A bad argument; the message names it, its value and what is allowed.
@@ -956,7 +959,7 @@ def render_video(
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     rows = panel_rows(height) if panel else 0
-    draw_s = 0.0
+    draw_s, written, fell = 0.0, 0, {"reason": None, "at_s": None}
     with Simulator(scenario, design=inputs.design, settings=inputs.settings) as sim:
         model, data = sim.model, sim.data
         camera = camera or default_camera(scenario)
@@ -990,17 +993,17 @@ def render_video(
                     raise
 
             def encode_frames(path: str) -> None:
-                nonlocal draw_s
+                nonlocal draw_s, written
                 with mediapy.VideoWriter(path, shape=(height + rows, width), fps=fps) as writer:
                     # disable=None: drawn on a terminal only, never into a log file.
                     shown = None if progress else True
                     bar = tqdm(range(frames), desc=f"render {scenario}", unit="frame", disable=shown)
                     for k in bar:
                         # Frame k shows the state at k / fps, to within half a fine step.
-                        until = round(k / fps / fine_s)
-                        while sim.tick < until:
-                            sim.advance(gait, until)
+                        fell["reason"] = sim.run_to(gait, round(k / fps / fine_s))
                         sim.check_warnings()
+                        if fell["reason"] is not None:  # the last frame shows where it fell
+                            fell["at_s"] = float(data.time)
                         tick = time.perf_counter()
                         command = gait(data.time, sim)
                         outer, middle = command.outer_pads > 0.0, command.middle_pad > 0.0
@@ -1015,6 +1018,9 @@ def render_video(
                             image = np.concatenate([image, below])
                         writer.add_image(image)
                         draw_s += time.perf_counter() - tick
+                        written += 1
+                        if fell["reason"] is not None:
+                            break
 
             # Through a temporary .mp4 (ffmpeg picks the format by extension): a run that fails
             # or is killed leaves no partial video under the name asked for.
@@ -1024,20 +1030,23 @@ def render_video(
                 picture.close()
     wall_s = time.perf_counter() - started
     return {
-        "frames": frames,
+        "frames": written,
         "width": width,
         "height": height,
         "panel_rows": rows,
         "video_width": width,
         "video_height": height + rows,
         "fps": fps,
-        "seconds": frames / fps,
+        "seconds": written / fps,
         "camera": camera,
         "plain": bool(plain),
         "panel": panel,
         "backend": backend,
         "wall_s": wall_s,
-        "rendering_fps": frames / wall_s,
-        "draw_fps": frames / draw_s if draw_s > 0 else math.inf,
+        "rendering_fps": written / wall_s,
+        "draw_fps": written / draw_s if draw_s > 0 else math.inf,
         "output": str(output),
+        "fell": fell["reason"] is not None,
+        "fell_at_s": fell["at_s"],
+        "fell_reason": fell["reason"],
     }

@@ -88,9 +88,8 @@ def view_gait(
                     target = data.time + MAX_LAG_S
                 with handle.lock():  # the viewer reads the data between syncs
                     until = round(target / dt)  # in fine steps (Simulator.tick)
-                    while fell is None and sim.tick < until:
-                        sim.advance(gait, until)
-                        fell = sim.off_substrate()
+                    if fell is None:
+                        fell = sim.run_to(gait, until)
                     sim.check_warnings()
                 handle.sync()
                 time.sleep(max(0.0, FRAME_PERIOD_S - (time.perf_counter() - frame_start)))

@@ -33,6 +33,7 @@ from pathlib import Path
 import mujoco
 
 from bistable_robot.model.design import RobotDesign
+from bistable_robot.model.scenes import CONES as CONE_NAMES
 from bistable_robot.model.scenes import INTEGRATORS, SimSettings
 from bistable_robot.physics import dea
 from bistable_robot.physics.gait import PAPER_ACTUATOR_VOLTAGE_V
@@ -50,7 +51,7 @@ USERDATA = 2
 its steps have seen since the run last set them (a cycle's stroke, read once a cycle)."""
 LAW_NUMERIC = "bistable_robot_law"
 """The custom numeric holding the compiled law's parameters (:mod:`bistable_robot.sim.compiled`)."""
-CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+CONES = {name: getattr(mujoco.mjtCone, f"mjCONE_{name.upper()}") for name in CONE_NAMES}
 
 
 def scene_substrate(spec: mujoco.MjSpec) -> str:

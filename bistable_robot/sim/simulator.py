@@ -58,7 +58,7 @@ from bistable_robot.model.scenes import (
     BENCHES,
     GAIT_NAMES,
     SCENARIOS,
-    VERTICAL_SCENARIOS,
+    SCENES,
     SimSettings,
     run_inputs,
     unknown_name,
@@ -68,14 +68,13 @@ from bistable_robot.physics import dea
 from bistable_robot.physics.dea_kernel import ScalarDEA
 from bistable_robot.physics.gait import PAPER_ACTUATOR_VOLTAGE_V, Gait, Voltages
 from bistable_robot.sim import compiled, mjcb
-from bistable_robot.sim.model_builder import LAW_NUMERIC, SECTOR_VOLTAGE_STATES, build_model
+from bistable_robot.sim.model_builder import LAW_NUMERIC, PADS, SECTOR_VOLTAGE_STATES, build_model
 from bistable_robot.util.checks import require_bool, require_finite
 from bistable_robot.util.errors import NoSwitchWarning, SimulationError
 
 ACTUATOR_REFERENCE_V = PAPER_ACTUATOR_VOLTAGE_V
 """Sector voltage (V) at shuttle (or ``sector_i``) control 1."""
 
-PADS = ("front", "middle", "rear")
 
 LINK_STOP_FORCE_N = 0.5
 """Link force (N) past the outer stable states (a1, a5) at which the shuttle meets a joint
@@ -780,6 +779,26 @@ class Simulator:
         least, greatest = self._views[4].tolist()
         return least, greatest
 
+    def run_to(
+        self, command: Gait | Voltages | Callable[[float, Simulator], Voltages], until_tick: int
+    ) -> str | None:
+        """The gait loop that every run drives (``simulate``, ``render``, ``view``): steps of
+        ``command`` (as :meth:`advance`) up to fine step ``until_tick``, the off-substrate test
+        (:meth:`off_substrate`) after every ``mj_step`` call. Returns why the robot left its
+        substrate, the run stopped at that step (:attr:`tick` then short of ``until_tick``),
+        or None once ``until_tick`` is reached; :attr:`commanded` holds the last voltages."""
+        while self.tick < until_tick:
+            self.advance(command, until_tick)
+            fell = self.off_substrate()
+            if fell is not None:
+                return fell
+        return None
+
+    @property
+    def commanded(self) -> Voltages | None:
+        """The voltages the last :meth:`advance` ran under (None before the first)."""
+        return self._commanded
+
     def reset_travel(self) -> None:
         """Start :attr:`travel_m` again from the present displacement."""
         self._views[4][:] = self.data.qpos[self._q]
@@ -1045,7 +1064,7 @@ def simulate(
         dt = sim.model.opt.timestep  # run_inputs checked that a cycle spans enough of them
         # Cycle c ends at the step nearest to (c + 1) T: within dt / 2 of the true boundary.
         cycle_ends = [round((c + 1) * gait.period_s / dt) for c in range(int(cycles))]
-        gap = _Gap.of(sim) if scenario == "gap-acrylic" else None
+        gap = _Gap.of(sim) if SCENES[scenario].gap else None
         touched_ceiling = False
         every = max(1, round(sample_every_s / dt))
         steps = np.diff([0, *cycle_ends])
@@ -1061,19 +1080,18 @@ def simulate(
                 start = sim.tick
                 sample = start + 1  # the fine step after which the next sample is taken
                 while sim.tick < end:
-                    voltages = sim.advance(controller, min(end, sample))
+                    # A robot off its substrate (fallen, flipped, slid off) is not crawling, and
+                    # simulating its fall any longer is wasted time: run_to stops at it.
+                    fell = sim.run_to(controller, min(end, sample))
                     u = sim.shuttle_u_m
                     if sim.tick == start + 1:
                         sim.reset_travel()  # the cycle's stroke counts from its first step on
                     if sim.tick == sample:
-                        buffer[:, n] = _sample(sim, u, voltages)
+                        buffer[:, n] = _sample(sim, u, sim.commanded)
                         n += 1
                         sample += every
                         if gap is not None:
                             touched_ceiling = touched_ceiling or gap.touched(sim.data)
-                    # After every call: a robot off its substrate (fallen, flipped, slid off) is
-                    # not crawling, and simulating its fall any longer is wasted time.
-                    fell = sim.off_substrate()
                     if fell is not None:
                         fell_at_s = float(sim.data.time)
                         break
@@ -1121,7 +1139,7 @@ def simulate(
         if gap is not None:
             summary["crossed"] = None if fell else sim.frame_x_m + gap.rear_offset_m > gap.far_edge_m
             summary["touched_ceiling"] = touched_ceiling
-        if scenario in VERTICAL_SCENARIOS:
+        if SCENES[scenario].vertical:
             summary["slid_back"], summary["max_slip_mm"] = None, None
             if not fell:
                 x = np.array(xs)[np.array(times) > cycle_ends[0] * dt]  # the first cycle left out

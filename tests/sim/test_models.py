@@ -15,18 +15,10 @@ import pytest
 
 from bistable_robot import models
 from bistable_robot.model.design import RobotDesign, calibrated_design
-from bistable_robot.model.scenes import SimSettings
+from bistable_robot.model.scenes import BENCHES, SCENARIOS, VERTICAL_SCENARIOS, SimSettings
 from bistable_robot.sim.model_builder import build_model
 
-SCENES = [
-    "horizontal-paper",
-    "horizontal-acrylic",
-    "vertical-acrylic",
-    "gap-acrylic",
-    "vertical-acrylic-payload",
-    "bench-mechanism",
-    "bench-actuator",
-]
+SCENES = [*SCENARIOS, *BENCHES]
 PADS = ["pad_front", "pad_middle", "pad_rear"]
 ROBOT_MASS_KG = 1.8e-3
 PAYLOAD_KG = 10e-3
@@ -161,7 +153,7 @@ def test_payload_scene_mass():
     assert model.body_subtreemass[0] == pytest.approx(ROBOT_MASS_KG + PAYLOAD_KG, rel=0.01)
 
 
-@pytest.mark.parametrize("scene", ["vertical-acrylic", "vertical-acrylic-payload"])
+@pytest.mark.parametrize("scene", VERTICAL_SCENARIOS)
 def test_vertical_gravity_points_against_crawl_axis(scene):
     model = _load(scene)
     np.testing.assert_allclose(model.opt.gravity, [-G, 0.0, 0.0], atol=1e-12)
