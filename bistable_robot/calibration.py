@@ -3,7 +3,7 @@ and a report out; and the stored calibration of the package's default robot.
 
 :func:`calibrate` fits what the rows of a bench table (:mod:`bistable_robot.bench`) identify
 and leaves every other field at the base design's value. The paper's six calibration data are
-one such table, :data:`~bistable_robot.bench.PAPER_BENCH` (FIELD_NOTES section 1; nothing else
+one such table, :data:`~bistable_robot.bench.PAPER_BENCH` (docs/sources.md, The paper; nothing else
 of the paper is used, so every other comparison with the paper is a prediction):
 
 =============================  ==========================================================
@@ -40,8 +40,8 @@ Fit rules, in this order (each fit uses the fields fitted before it):
    rows are given, the width is fitted to the drag rows and the ``bidea_stroke`` rows are
    reported as a check.
 5. ``crawl_speed`` -> the pads' release time (their residual charge), which no bench of the
-   paper measured and which sets how long the pad that lets go still holds (FIELD_NOTES
-   section 5). Each evaluation is a crawl of the MuJoCo model (:func:`crawl_cycles` cycles,
+   paper measured and which sets how long the pad that lets go still holds
+   (docs/sources.md, Pads). Each evaluation is a crawl of the MuJoCo model (:func:`crawl_cycles` cycles,
    the first left out) on horizontal ``substrate`` under the design's gait. One row: a root in
    :data:`RELEASE_BRACKET_S` found from the design's release time outward; several:
    ``least_squares`` on relative residuals. Every other speed stays a prediction.
@@ -115,7 +115,7 @@ PRIOR_FRICTION = ("acrylic",)
 """Substrates whose friction coefficient keeps its prior: their pad rows fit the EA force."""
 RELEASE_BRACKET_S = (0.03, 1.0)
 """Pad release times (s) searched for a crawl speed: 3 times faster than the fastest pads of
-the literature (101 ms) to its slow end (1 s, FIELD_NOTES section 2)."""
+the literature (101 ms) to its slow end (1 s, docs/sources.md, Pads)."""
 RELEASE_WALK_STEP = 1.15
 """Least ratio between release times (-) of the release fit's walk toward a sign change."""
 RELEASE_XTOL_S = 5e-5

@@ -5,7 +5,7 @@ For each numeric row of the validation table (:data:`FOLD_IDS`) in turn, the fol
 that row's datum: every parameter the other data identify is refitted, and a parameter left
 without a datum keeps its prior. The held-out number is then simulated on the fold's design.
 
-Only calibration data are fitted, in every fold (FIELD_NOTES section 1: free parameters are
+Only calibration data are fitted, in every fold (docs/sources.md, The paper: free parameters are
 fitted to these only), so a row that is not a calibration datum is held out of nothing: its
 fold is the fit on all the data, and its leave-one-out prediction is the table's value. The
 folds that differ are the calibration rows': they say how well the model would have predicted

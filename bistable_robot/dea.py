@@ -16,7 +16,7 @@ frame edge. Idealisations, stated once:
   electromechanical pull-in: ``dea_force`` does not flag it, the step solver does.
 - The travel is ``-l_II0 < u < l_I0`` (a sector of zero length at either end).
 - At bonding both sectors are at lam_p in x and y and every branch is relaxed (xi = lam_p):
-  the pre-stretch was held long before use (FIELD_NOTES section 2).
+  the pre-stretch was held long before use (docs/sources.md, Elastomer (VHB 4910)).
 
 Coordinates. ``u`` (m) is the shuttle displacement from its bonded position, positive
 toward Sector I, the way Sector II pushes when actuated: ``l_II = l_II0 + u``,

@@ -5,8 +5,8 @@ converter (XP-Power Q101-5) per channel. Such a converter is not a voltage sourc
 
 - **Rise.** It charges its load with at most ``current_limit_a``, so a capacitor ``C`` climbs
   toward the commanded voltage as a ramp ``dV/dt = I / C`` and then holds it. One sector is
-  about 0.9 nF (``eps A / t``), so 4 kV takes ``C V / I`` = 36 ms at 100 uA (FIELD_NOTES
-  section 5).
+  about 0.9 nF (``eps A / t``), so 4 kV takes ``C V / I`` = 36 ms at 100 uA
+  (docs/sources.md, Drive).
 - **Fall.** It cannot sink current: when the command drops, the load discharges only through
   the converter's internal bleed, ``dV/dt = -V / (R C)``, until it reaches the command.
 
@@ -41,8 +41,8 @@ class Drive:
 
     Attributes:
         current_limit_a: Largest current a converter delivers (A). The XP-Power Q101-5 of the
-            paper is a 10 kV module of the Q series; FIELD_NOTES gives 50-100 uA for such
-            miniature modules ("check a datasheet"): 71 uA is the band's geometric mean.
+            paper is a 10 kV module of the Q series; such miniature modules are rated
+            50-100 uA (docs/sources.md, Drive; check a datasheet): 71 uA is the band's geometric mean.
         bleed_resistance_ohm: Resistance through which a converter's output discharges when
             its command falls (Ohm); the fall time is ``R C`` of the load.
         sector_capacitance_f: Capacitance of one DEA sector (F): ``eps_r eps_0 A / t`` of a
@@ -56,7 +56,7 @@ class Drive:
     """
 
     current_limit_a: float = field(
-        default=71e-6, metadata=_source("literature prior: FIELD_NOTES, 50-100 uA miniature HV modules")
+        default=71e-6, metadata=_source("literature prior: 50-100 uA, the rating of miniature HV modules")
     )
     bleed_resistance_ohm: float = field(
         default=1.1e8,
@@ -66,7 +66,7 @@ class Drive:
         ),
     )
     sector_capacitance_f: float = field(
-        default=0.90e-9, metadata=_source("eps A / t of one 50 x 21 mm sector at 4.5 x 4.5 (FIELD_NOTES)")
+        default=0.90e-9, metadata=_source("eps A / t, 50 x 21 mm sector at 4.5 x 4.5, eps_r 4.8 (Wang 2016)")
     )
     max_output_voltage_v: float = field(
         default=10e3, metadata=_source("paper, Sec. IV-A: XP-Power Q101-5, a 10 kV module")

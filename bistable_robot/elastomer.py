@@ -20,14 +20,14 @@ In plane stress (``sigma_z = 0`` fixes the pressure) the true in-plane stresses 
 alone and ``E`` the true field through the current thickness. For ``sigma_y`` and one branch this
 is the paper's Eq. (1); ``sigma_x`` follows by swapping x and y.
 
-Flow rule of each branch (FIELD_NOTES section 2, the Zhao-Koh-Suo form): with
+Flow rule of each branch (docs/sources.md, Flow rule; the Zhao-Koh-Suo form): with
 ``s_i = mu_k lam_ei^2 / G_k`` (``G_k = 1 - (I_k - 3) / J_B``) and ``d_i = (d xi_i / dt) / xi_i``,
 the dashpot flows as ``d_i = (s_i - mean(s)) / (2 eta_k)``, i.e.
 ``d_y = (2 s_y - s_x - s_z) / (6 eta_k)``. The rate of energy dissipated, ``-dW_k/dt`` at fixed
 ``lam``, is then ``2 eta_k (d_x^2 + d_y^2 + d_z^2)``, never negative; linearised about
 ``xi = lam`` every ``ln xi_i`` relaxes toward ``ln lam_i`` with the time constant ``tau_k``
 (both checked in ``tests/test_elastomer.py``). The flow is Newtonian in every branch; the
-power-law flow of the Bergstrom-Boyce model proper is not built (FIELD_NOTES section 5: at
+power-law flow of the Bergstrom-Boyce model proper is not built (docs/sources.md, Flow rule: at
 gait-level stress it is about 100 times slower than where it was fitted, so it would damp
 even less).
 
@@ -72,7 +72,7 @@ class Branch(NamedTuple):
 
 _WANG = "literature prior: Wang et al., JMPS 2016, VHB 4910 multi-branch fit"
 _TAIL = (
-    "assumption: the fast tail, 100 kPa per decade at 1-100 ms (FIELD_NOTES section 5: it damps the "
+    "assumption: the fast tail, 100 kPa per decade at 1-100 ms (measured on this model: it damps the "
     "shuttle at 0.05-0.08 of critical, where the quasi-static VHB fits leave 2e-4); sensitivity: "
     "branch_count=1"
 )
@@ -90,22 +90,22 @@ class Elastomer:
     default is four: Wang et al.'s (JMPS 2016) fastest branch (26.06 kPa, 0.607 s; the
     paper's network B) and a fast tail of 100 kPa at 100, 10 and 1 ms, which the quasi-static
     fits cannot see and without which the shuttle rings at 2e-4 of critical damping
-    (FIELD_NOTES section 5). Slots 5 and 6 hold Wang's slow branches (26.53 kPa / 6.56 s,
+    (docs/sources.md, Membrane damping). Slots 5 and 6 hold Wang's slow branches (26.53 kPa / 6.56 s,
     10.83 kPa / 61.25 s): ``branch_count=6`` switches them on. They are off by default
     because nothing the benches or the calibration read waits for them: the strokes are read
-    relaxed (FIELD_NOTES section 5: 3 s after a step they are not relaxed and cut the h = 4 mm
+    relaxed (docs/sources.md, Membrane damping: 3 s after a step they are not relaxed and cut the h = 4 mm
     stroke to 3.3 mm), and within a gait they are a stiffening of the membrane of a few
     per cent, not a time scale. ``shear_modulus_a_pa`` is calibrated against the I-DEA stroke.
 
     Attributes:
         shear_modulus_a_pa: Shear modulus mu_A of the equilibrium network A (Pa).
-        locking_a: Gent locking parameter J_A of network A (dimensionless, FIELD_NOTES 100-105).
+        locking_a: Gent locking parameter J_A of network A (100-105, docs/sources.md, Elastomer (VHB 4910)).
         branch_count: Number of Maxwell branches used, 1 to 6 (the first slots).
         branch_1_modulus_pa ... branch_6_modulus_pa: Spring modulus mu_k of each slot (Pa).
         branch_1_time_s ... branch_6_time_s: Relaxation time tau_k = eta_k / mu_k of each slot (s).
         locking_b: Gent locking parameter of every branch's spring. No fit pins it: the
             branches stay near their own reference (``lam_e`` close to 1, Gent factor about
-            1), so it barely matters; we take J_B = J_A as the FIELD_NOTES mapping does.
+            1), so it barely matters; we take J_B = J_A (docs/sources.md, Elastomer (VHB 4910)).
         relative_permittivity: Relative permittivity of VHB 4910 (4.8, Wang et al., JMPS 2016).
         unstretched_thickness_m: Thickness L_z of the film before pre-stretch (m); 1 mm VHB 4910.
         prestretch: Equal-biaxial pre-stretch lam_p held by the frame (paper: 4.5 x 4.5).
@@ -117,7 +117,10 @@ class Elastomer:
     """
 
     shear_modulus_a_pa: float = field(default=15e3, metadata={"source": "literature prior: Wang 2016, G_eq"})
-    locking_a: float = field(default=100.0, metadata={"source": "literature prior: FIELD_NOTES, J 100-105"})
+    locking_a: float = field(
+        default=100.0,
+        metadata={"source": "literature prior: one-dashpot reading of Wang 2016 and Hossain 2012, J 100-105"},
+    )
     branch_count: int = field(
         default=4, metadata={"source": "modelling choice: Wang 2016's fastest branch and the fast tail"}
     )
@@ -340,7 +343,7 @@ def cauchy_stress(lam_x, lam_y, xi_x, xi_y, field_v_per_m, material: Elastomer):
 
 
 def internal_rates(lam_x, lam_y, xi_x, xi_y, material: Elastomer):
-    """Rates of the dashpot stretches by the flow rule of FIELD_NOTES section 2 (1/s).
+    """Rates of the dashpot stretches by the flow rule (1/s; docs/sources.md, Flow rule).
 
     The field does not enter: the dielectric is ideal, so only each branch's spring drives
     its dashpot.
@@ -370,7 +373,7 @@ def exponential_rate(current, target, tau_s, dt_s):
 
     ``(target - current) * (1 - exp(-dt/tau)) / dt``: an Euler step of length ``dt_s`` with
     this rate gives ``target + (current - target) exp(-dt/tau)``, stable for any ``dt`` (MuJoCo
-    integrates activations by explicit Euler, FIELD_NOTES section 3, item 5). With
+    integrates activations by explicit Euler, docs/sources.md, Euler activations). With
     ``target = lam`` and ``tau_s`` a branch's time it is that branch's flow rule linearised
     about the relaxed state.
 

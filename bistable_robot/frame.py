@@ -1,5 +1,5 @@
 """Frame compliance: the in-plane bow of the PETG frame under the membrane's pre-stress, and
-what that bow does to the mechanism's effective bias h (issue 12).
+what that bow does to the mechanism's effective bias h.
 
 Load. Once the acrylic fabrication frame is cut off (paper Sec. III-A, Fig. 3f) the PETG frame
 carries the membrane's pre-stress: a tension ``N_p`` (N/m) along every inner edge, the

@@ -1,6 +1,6 @@
 """MuJoCo's OpenGL backend: chosen before ``mujoco`` is imported, and whether a viewer window can open.
 
-MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (FIELD_NOTES 3.10). On a
+MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (docs/sources.md, GL backend). On a
 machine with no display and no ``MUJOCO_GL`` that import picks GLFW, which cannot render
 without a display, and nothing can switch it afterwards. So ``import bistable_robot`` calls
 :func:`select_default_backend` first thing, before any module that imports ``mujoco``: a
@@ -130,7 +130,7 @@ def choose_gl_backend() -> str:
     A ``MUJOCO_GL`` already set is kept (``import bistable_robot`` sets one on a headless Linux
     machine, :func:`select_default_backend`). Otherwise, on Linux without ``DISPLAY`` (or
     ``WAYLAND_DISPLAY``), it sets ``osmesa`` if libOSMesa loads, else ``egl`` (Mesa 25.1
-    dropped OSMesa, FIELD_NOTES 3.10). With a display, or off Linux, it leaves MuJoCo's
+    dropped OSMesa, docs/sources.md, GL backend). With a display, or off Linux, it leaves MuJoCo's
     default (GLFW, or CGL on macOS).
 
     Returns:

@@ -57,8 +57,8 @@ class Prior:
 
 _SECTOR_F = RobotDesign().drive.sector_capacitance_f
 PRIORS = (
-    Prior("pads.engage_time_s", 0.010, 0.400, True, "FIELD_NOTES 2: IDE pads engage in 10-400 ms"),
-    Prior("drive.current_limit_a", 50e-6, 100e-6, False, "FIELD_NOTES: 50-100 uA miniature HV modules"),
+    Prior("pads.engage_time_s", 0.010, 0.400, True, "IDE pads engage in 10-400 ms (a survey range)"),
+    Prior("drive.current_limit_a", 50e-6, 100e-6, False, "50-100 uA, the rating of miniature HV modules"),
     Prior("drive.bleed_resistance_ohm", 0.05 / _SECTOR_F, 0.3 / _SECTOR_F, True,
           "assumption: a sector falls in R C = 0.05-0.3 s (converters fall in ms to s)"),
     Prior("membrane.branch_1_modulus_pa", 26.06e3, 56.4e3, False,

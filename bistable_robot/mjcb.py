@@ -1,7 +1,8 @@
 """The one owner of MuJoCo's process-global Python callbacks, with per-model dispatch.
 
 ``mujoco.set_mjcb_act_gain``, ``set_mjcb_act_bias``, ``set_mjcb_act_dyn`` and
-``set_mjcb_control`` each hold ONE callable for the whole process (FIELD_NOTES 3.1). This module
+``set_mjcb_control`` each hold ONE callable for the whole process
+(docs/sources.md, Callbacks are process-global). This module
 installs one trampoline in each slot some registered model uses (no other: an installed slot
 costs a Python call per step, and makes ``mujoco.batch`` refuse the model); each trampoline
 looks the model up in a dict and calls the functions registered for that model, so several
@@ -67,7 +68,7 @@ Measured on mujoco 4.0.1 (tests/test_mjcb.py checks each):
   aborted before integration (``data.time`` unchanged) but ``data`` may be partly updated:
   treat it as invalid, reset it. No wrapper around ``mj_step`` is needed.
 
-**Threads.** Callbacks and threads do not mix (FIELD_NOTES 3.12): every Python callback takes
+**Threads.** Callbacks and threads do not mix (docs/sources.md, Threads): every Python callback takes
 the GIL, so ``mujoco.rollout`` with several threads runs slower than one, and ``mujoco.batch``
 refuses Python callbacks. The registry is a plain dict without locks: register, unregister and
 step from one thread. Parallelise with processes and register inside each worker.

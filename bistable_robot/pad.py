@@ -13,7 +13,7 @@ capacitance scales with its area the same way (:mod:`bistable_robot.drive`).
 Residual charge makes the pad slow to let go: the force follows the steady value of the pad's
 *own* voltage (which the drive charges and bleeds, :mod:`bistable_robot.drive`) with a
 first-order lag whose time constant is ``engage_time_s`` while the force rises and
-``release_time_s`` while it falls (FIELD_NOTES sections 2 and 5: IDE pads on insulators engage
+``release_time_s`` while it falls (docs/sources.md, Pads: IDE pads on insulators engage
 in 10-400 ms and release in 101-328 ms). The state is the adhesion level
 ``a = F_EA / F_EA_ref``, the force relative to its steady value at ``reference_voltage_v``.
 
@@ -74,7 +74,7 @@ class PadParams:
         release_time_s: time constant while the force falls, the residual charge's: default
             0.18 s, the geometric mean of the 101-328 ms that interdigitated pads release in
             (Cao 2019, Cacucciolo 2019, Mastrangelo 2023, compiled by Rauf and Follmer,
-            arXiv:2412.16803; FIELD_NOTES section 5), likewise not fitted.
+            arXiv:2412.16803; docs/sources.md, Pads), likewise not fitted.
         max_voltage_v: highest voltage the pad accepts (V); above it the thin polyimide
             film is outside what the paper tested (Fig. 8 goes to 2.5 kV) and breaks down.
     """
@@ -188,7 +188,7 @@ def adhesion_level_step_rate(level, target, timestep_s: float, pad: PadParams = 
     ``(target - a) (1 - exp(-dt / tau)) / dt``, with ``tau`` the engage time while rising and
     the release time while falling (:func:`adhesion_time_constant`): ``a + dt * rate`` is where
     the first-order lag toward a constant ``target`` is after ``dt``, for any ``dt`` (an Euler
-    step of ``(target - a) / tau`` diverges for ``dt > 2 tau``, FIELD_NOTES 3.5). MuJoCo
+    step of ``(target - a) / tau`` diverges for ``dt > 2 tau``, docs/sources.md, Euler activations). MuJoCo
     integrates activations by Euler, so the simulator writes this rate as the pads' act_dot.
 
     Args:

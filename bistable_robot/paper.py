@@ -1,6 +1,6 @@
 """Every number of the paper the package uses, in one table, each with its source text.
 
-Each number names the figure or section it comes from (FIELD_NOTES section 1). Two kinds live
+Each number names the figure or section it comes from (docs/sources.md, The paper). Two kinds live
 here:
 
 * the six **calibration data** (:data:`CALIBRATION_KEYS`): a parameter is fitted to each of
@@ -179,7 +179,7 @@ CALIBRATION_KEYS = (
     "bidea_stroke_4kv_h4",
     "speed_horizontal_paper_1hz",
 )
-"""The numbers parameters are fitted to (FIELD_NOTES section 1); every other one is a prediction
+"""The numbers parameters are fitted to (docs/sources.md, The paper); every other one is a prediction
 or a test condition."""
 
 

@@ -9,7 +9,7 @@ state as text; optionally time traces under it (:class:`Panel`). Nothing is writ
 model. The camera is oblique or, ``top``, orthographic and square-on to the substrate
 (:data:`CAMERAS`, :func:`default_camera`).
 
-MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (FIELD_NOTES 3.10), so
+MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (docs/sources.md, GL backend), so
 :func:`choose_gl_backend` must run before anything imports ``mujoco`` (which
 :mod:`bistable_robot.simulator` does at import). This module therefore imports ``mujoco``
 and the simulator only inside functions: a script or the CLI imports it, calls

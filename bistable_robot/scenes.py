@@ -3,7 +3,7 @@ inputs; no MuJoCo import.
 
 Kept apart from :mod:`bistable_robot.simulator` so that the CLI can list scenarios and
 overrides without importing MuJoCo, which must not happen before the renderer has chosen its
-GL backend (FIELD_NOTES 3.10).
+GL backend (docs/sources.md, GL backend).
 
 A run's inputs are a scenario, a gait frequency, a :class:`~bistable_robot.design.RobotDesign`
 and overrides. An override's name is a design field (a dotted path or a unique leaf name, see

@@ -6,7 +6,7 @@ The grid is ``frequencies x product(params values)``. Each point runs in a worke
 :class:`~concurrent.futures.ProcessPoolExecutor` (one process per core), :class:`SerialExecutor`
 (in-process, for tests and debugging), Dask's ``Client.get_executor()`` or loky. Processes,
 not threads: the actuator callbacks are Python, and MuJoCo with Python callbacks on threads
-serialises on the GIL (FIELD_NOTES 3.12).
+serialises on the GIL (docs/sources.md, Threads).
 
 Results go to a CSV (:class:`~bistable_robot.sweep_store.SweepStore`), one row per point,
 written the moment the point finishes, so a sweep killed at any time keeps every finished point.

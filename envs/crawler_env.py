@@ -4,7 +4,7 @@ behind gymnasium's :class:`~gymnasium.envs.mujoco.mujoco_env.MujocoEnv`.
 The model must come from a :class:`Simulator`, because the robot's actuator callbacks are
 registered (per model, :mod:`bistable_robot.mjcb`) on that very ``MjModel`` object: a model
 that MujocoEnv compiled itself would have no callbacks (its user forces would read as zero)
-and compiling it while callbacks are installed fails (FIELD_NOTES 3, trap 2).
+and compiling it while callbacks are installed fails (docs/sources.md, Compiling with callbacks installed).
 """
 
 from __future__ import annotations
@@ -204,7 +204,7 @@ class CrawlerEnv(MujocoEnv):
             if render_mode == "human":  # a window: fail here, in one line, where none can open
                 require_viewer("render_mode='human'")
             else:
-                # MuJoCo fixes its GL backend at import (FIELD_NOTES 3.10): fail here with a clear
+                # The GL backend is fixed at import (docs/sources.md, GL backend): fail here with a clear
                 # message (set MUJOCO_GL, or call choose_gl_backend() before importing mujoco)
                 # rather than with a FatalError at the first render.
                 choose_gl_backend()
@@ -499,7 +499,7 @@ class CrawlerEnv(MujocoEnv):
 
         Envs still open when the interpreter exits are closed by an ``atexit`` hook: their GL
         contexts' ``__del__`` would otherwise run during interpreter shutdown, after the
-        modules it needs are gone, and print tracebacks (FIELD_NOTES 3.10)."""
+        modules it needs are gone, and print tracebacks (docs/sources.md, GL backend)."""
         _OPEN_ENVS.discard(self)
         self._closed = True
         if self._viewer is not None:

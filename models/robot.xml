@@ -27,7 +27,7 @@
          in MjData: a step is a function of (model, data) alone, so threads
          (mujoco.rollout) and copies of the data step alike. Gain fixed at 0: no
          ctrl-proportional force. The force is explicit under implicitfast
-         (FIELD_NOTES 3.4). -->
+         (docs/sources.md, User forces are explicit). -->
     <general name="shuttle" joint="shuttle_slide" gaintype="fixed" gainprm="0" biastype="user"
              dyntype="user" actdim="6" ctrlrange="0 1"/>
     <!-- Sector I's commanded voltage / 4 kV. No force of its own (gain 0, no bias): it only
@@ -41,7 +41,7 @@
          (V / 2.5 kV)^2 of the voltage reached with two time constants, engage while it
          rises and release (the residual charge) while it falls (pad.py), which no built-in
          filter has: the shuttle's callback writes both rates, each the exact update over
-         the step for any timestep (FIELD_NOTES 3.5). Nothing is written into the model.
+         the step for any timestep (docs/sources.md, Euler activations). Nothing is written into the model.
          bistable_robot.model_builder sets the ranges. -->
     <general name="pad_front_adhesion" class="pad_adhesion" body="pad_front" dyntype="user" actdim="2"
              actlimited="true" actrange="0 4"/>

@@ -4,7 +4,7 @@
   position servo on the shuttle). Not a model on its own: include robot.xml or
   robot_builtin.xml. SI units (m, kg, s, N), angles in radians.
 
-  Provenance (paper Sec. II-A, III-A; /work/shared/FIELD_NOTES.md sec. 1):
+  Provenance (paper Sec. II-A, III-A; docs/sources.md, The paper):
     robot 1.8 g, 1.2 mm thick; Bi-DEA 1.1 mm thick; 50 x 50 mm frame; 8 x 8 mm shuttle
     (1 mm PETG); EA-pads 25 mm diameter, 0.028 mm thick polyimide + silver IDE.
   Crawl axis: +x of the frame. The substrate is the plane z = 0 of each scene.
@@ -54,7 +54,7 @@
              so the pad geoms take no part in automatic collision (contype 0): a pair is the
              one place that states the pad/substrate friction of that scene. priority="1"
              keeps the pad's friction governing should automatic contacts ever be enabled
-             (FIELD_NOTES 3.8: equal priority mixes friction by maximum).
+             (docs/sources.md, Friction mixing: equal priority mixes friction by maximum).
              A square of the disc's area (22.16 mm side, 491 mm2), not a cylinder: box/plane
              gives the 4 bottom corners, symmetric, so the adhesion force (split equally over
              the contacts) has no net moment; cylinder/plane gave an asymmetric set of rim
@@ -66,7 +66,7 @@
       </default>
       <!-- Vertical pad compliance. Each pad sits on its own 20 mg body on a vertical slide
            (q > 0: pad up towards the frame), so an adhesion force on one pad loads only
-           that pad (FIELD_NOTES 3.7: on a rigid three-pad body the soft contacts share any
+           that pad (docs/sources.md, One body per pad: on a rigid three-pad body the soft contacts share any
            normal load, so releasing pads never release). The slide is a preloaded soft
            spring against a stop, i.e. close to a constant-force support:
            springref -0.25 mm, stiffness 20 N/m: 5.0 mN preload at the seat q = 0, 87 % of

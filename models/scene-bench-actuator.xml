@@ -5,13 +5,13 @@
        the sensor 'load_cell_force' (site load_cell on the shuttle) or from the equality's
        efc_force. -->
   <include file="robot.xml"/>
-  <!-- timestep 0.25 ms: FIELD_NOTES 3.11 (crawl prototype against a 0.05 ms run: 0.5 ms
+  <!-- timestep 0.25 ms: docs/sources.md, Timestep (crawl prototype against a 0.05 ms run: 0.5 ms
        +3 %, 0.2 ms +0.7 %, 2 ms blew up); 4 steps per 1 ms pad-contact time constant.
        Measured here with the builtin servo: advance per cycle within 0.02 % from 0.5 ms to
        0.05 ms; the user (Bi-DEA) dynamics are what the margin is kept for.
        implicitfast: joint and actuator damping implicit at no extra cost.
        cone elliptic + impratio 10 + noslip_iterations 3: soft contacts otherwise creep
-       (FIELD_NOTES 3.6: 819 um/s on defaults, 64 um/s elliptic/impratio 10, ~0.01 um/s with
+       (docs/sources.md, Soft contacts creep: 819 um/s on defaults, 64 um/s elliptic/impratio 10, ~0.01 um/s with
        noslip); a held pad must hold on a crawler whose stride is 3.4 mm. Measured here:
        a held pad at half its capacity creeps 0.0005-0.01 um/s. -->
   <option timestep="0.00025" integrator="implicitfast" cone="elliptic" impratio="10"

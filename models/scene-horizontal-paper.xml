@@ -9,7 +9,7 @@
        0.25 ms, where their numbers converge. 10 steps per 1 ms pad-contact time constant.
        implicitfast: joint and actuator damping implicit at no extra cost.
        cone elliptic + impratio 10 + noslip_iterations 3: soft contacts otherwise creep
-       (FIELD_NOTES 3.6: 819 um/s on defaults, 64 um/s elliptic/impratio 10, ~0.01 um/s with
+       (docs/sources.md, Soft contacts creep: 819 um/s on defaults, 64 um/s elliptic/impratio 10, ~0.01 um/s with
        noslip); a held pad must hold on a crawler whose stride is 3.4 mm. Measured here:
        a held pad at half its capacity creeps 0.0005-0.01 um/s. -->
   <option timestep="0.0001" integrator="implicitfast" cone="elliptic" impratio="10"

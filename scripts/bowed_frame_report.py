@@ -1,4 +1,4 @@
-"""The frame's bow in the model (``mechanism.frame_inward_m``, issue 12): fitted and validated at
+"""The frame's bow in the model (``mechanism.frame_inward_m``): fitted and validated at
 the assumed rail widths, beside the rigid frame of the default model.
 
 Usage: .venv/bin/python scripts/bowed_frame_report.py [--output-dir docs/bowed_frame] [--workers N]

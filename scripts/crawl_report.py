@@ -12,7 +12,7 @@ variants, each a sensitivity reported as such and never used to fit anything:
   discharge within a step), the drive of the model before the converter was modelled;
 - ``one-branch``: the membrane's Wang 2016 branch alone (``branch_count=1``), no fast tail:
   the shuttle rings nearly undamped;
-- ``release-0.12s``: the pads' release time the FIELD_NOTES audit inferred from the paper's
+- ``release-0.12s``: the pads' release time an audit of the model inferred from the paper's
   speeds (0.11-0.13 s), instead of the one fitted to the 1 Hz speed (0.095 s);
 - ``release-prior``: the release time's literature prior (0.18 s, the geometric mean of
   101-328 ms), what the model predicts without the fit.

@@ -1,4 +1,4 @@
-"""Frame compliance (issue 12): the PETG frame's bow under the membrane's pre-stress, and the
+"""Frame compliance: the PETG frame's bow under the membrane's pre-stress, and the
 change of the mechanism's bias h it amounts to.
 
 Usage: .venv/bin/python scripts/frame_compliance.py [--output-dir docs]
@@ -28,7 +28,7 @@ BODY_LENGTHS_PER_S = (0.07, 0.065, 0.075)
 OTHER_BIAS_M = 4.5e-3
 """The paper's other mechanism (the robot's is the design's h = 4 mm)."""
 FRAME_MODULI_PA = (1.8e9, 2.1e9)
-"""PETG sheet modulus, the datasheets' range (FIELD_NOTES section 2)."""
+"""PETG sheet modulus, the datasheets' range (docs/sources.md, PETG)."""
 
 
 def _row(params, rail_width_m, ends, load, offset):
@@ -176,7 +176,8 @@ every number, with its inputs, is in `frame_compliance.json`.
 
 The membrane's pre-stress tension is N_p = {pre["tension_n_per_m"]:.1f} N/m ({pre["stress_pa"] / 1e6:.2f} MPa
 through {pre["prestretched_thickness_m"] * 1e6:.1f} um, network B relaxed; the prior membrane's
-{pre["prior_membrane_stress_pa"] / 1e6:.2f} MPa is FIELD_NOTES' "about 0.5 MPa"). The paper gives no rail
+{pre["prior_membrane_stress_pa"] / 1e6:.2f} MPa is "about 0.5 MPa", docs/sources.md, Elastomer (VHB 4910)).
+The paper gives no rail
 width. Its body length ({body * 1e3:.1f} mm, from 3.33 mm/s at 0.07 BL/s) is shorter than the 50 mm inner
 frame, so it is not the frame's outer size: read that way a rail could be at most {_mm(body_rail)} mm
 wide and would bow {body_bow * 1e3:.0f} mm. The Bi-DEA's 1.8 g bounds it instead: frame, shuttle, links

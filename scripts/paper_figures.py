@@ -4,7 +4,7 @@ Usage: .venv/bin/python scripts/paper_figures.py [--output-dir docs] [--workers 
 
 Runs every bench and scene behind the validation table once (bistable_robot.validation.RUNS,
 in parallel), plus one sensitivity line for Fig. 11 (the pads' release time the paper's speeds
-imply, 0.12 s, FIELD_NOTES section 5; labelled as such, not used anywhere else). Writes into
+imply, 0.12 s, docs/sources.md, Pads; labelled as such, not used anywhere else). Writes into
 ``<output-dir>/figures/`` one PNG per figure and the CSV of exactly the numbers it plots, and
 ``<output-dir>/validation.json``; replaces the table between the markers of
 ``<output-dir>/validation.md``. Fig. 11 draws the prediction intervals' speed bands of

@@ -1,6 +1,6 @@
 """Gait runs of the full model (Bi-DEA and pad callbacks): crawling, climbing, the gap, benches.
 
-These are the behaviours issue 3 asks for, run at the scenes' default settings, with the paper's
+These are the behaviours the paper demonstrates, run at the scenes' default settings, with the paper's
 gait as drawn (Fig. 9c). The speeds are predictions and are not asserted against the paper here.
 """
 

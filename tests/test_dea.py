@@ -69,8 +69,8 @@ def test_blocked_force_is_w_eps_v2_over_tp_whatever_the_moduli(voltage, material
     )
 
 
-def test_blocked_force_against_field_notes_per_width():
-    # FIELD_NOTES: about 13.5 mN per mm of electrode width at 4 kV.
+def test_blocked_force_per_width_against_the_literature_estimate():
+    # docs/sources.md, Elastomer (VHB 4910): about 13.5 mN per mm of electrode width at 4 kV.
     per_width = dea.dea_force_relaxed(0.0, 0.0, 4000.0, MATERIAL, GEOMETRY) / GEOMETRY.electrode_width_m
     assert per_width == pytest.approx(13.5, rel=0.03)
 

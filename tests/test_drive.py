@@ -13,8 +13,8 @@ DRIVE = Drive()
 RAMP = DRIVE.current_limit_a / DRIVE.sector_capacitance_f  # V/s
 
 
-def test_priors_give_the_field_notes_time_scales():
-    # FIELD_NOTES section 5: 3.6 uC for 4 kV on 0.9 nF, 36-72 ms through 100-50 uA.
+def test_priors_give_the_literature_time_scales():
+    # docs/sources.md, Drive: 3.6 uC for 4 kV on 0.9 nF, 36-72 ms through 100-50 uA.
     assert DRIVE.sector_capacitance_f * 4000.0 == pytest.approx(3.6e-6, rel=1e-12)
     assert 0.036 <= DRIVE.sector_rise_time_s(4000.0) <= 0.072
     assert DRIVE.sector_fall_time_s == pytest.approx(DRIVE.bleed_resistance_ohm * 0.9e-9, rel=1e-12)

@@ -30,8 +30,8 @@ NEO_HOOKEAN = dataclasses.replace(MATERIAL, locking_a=1e12, locking_b=1e12)
 # --- parameters ------------------------------------------------------------------------------
 
 
-def test_derived_values_match_field_notes_sanity_numbers():
-    # FIELD_NOTES section 2: tau about 0.6 s, t_p 49.4 um, Maxwell stress at 4 kV about 0.27 MPa.
+def test_derived_values_match_the_literature_check_numbers():
+    # docs/sources.md, Elastomer (VHB 4910): tau about 0.6 s, t_p 49.4 um, 4 kV Maxwell stress 0.27 MPa.
     assert MATERIAL.branch_1_time_s == pytest.approx(0.607, rel=1e-12)  # Wang 2016's fastest
     assert MATERIAL.prestretched_thickness_m == pytest.approx(49.4e-6, rel=1e-3)
     assert MATERIAL.permittivity_f_per_m == pytest.approx(4.8 * 8.8541878128e-12, rel=1e-9)

@@ -25,7 +25,7 @@ def test_prestress_tension_is_the_gent_membrane_by_hand():
     assert frame.prestress_tension_n_per_m(m) == pytest.approx(
         sigma * m.unstretched_thickness_m / lam**2, rel=1e-12
     )
-    # FIELD_NOTES' "about 0.5 MPa" is the prior membrane's stress.
+    # The "about 0.5 MPa" of docs/sources.md, Elastomer (VHB 4910), is the prior membrane's stress.
     prior = Elastomer()
     assert frame.prestress_tension_n_per_m(prior) / prior.prestretched_thickness_m == pytest.approx(
         0.49e6, rel=0.02

@@ -177,7 +177,7 @@ def test_equilibria_with_a_sample_exactly_on_the_centre():
     assert 1.5 * 4.4e-3 < eq["a5_m"] < 1.6 * 4.4e-3
 
 
-def test_axial_stretch_lowers_the_peaks_as_field_notes_say():
+def test_axial_stretch_lowers_the_peaks_and_softens_the_rise():
     stiff, soft = mech.equilibria(NOMINAL), mech.equilibria(NOMINAL, axial_stretch=True)
     assert 0.92 < soft["peak_force_n"] / stiff["peak_force_n"] < 0.95  # 7.4 % lower
     assert 0.74 < soft["negative_peak_force_n"] / stiff["negative_peak_force_n"] < 0.80  # 23 % lower

@@ -220,7 +220,7 @@ def test_dyn_actdim2_written_act_dot_gives_exact_first_order_filters():
 
     def dyn(m, d, i):
         adr, n = m.actuator_actadr[i], m.actuator_actnum[i]
-        # Exact-exponential rate (FIELD_NOTES 3.5): Euler then lands on the exact solution.
+        # Exact-exponential rate (docs/sources.md, Euler activations): Euler lands on the exact value.
         d.act_dot[adr : adr + n] = (d.ctrl[i] - d.act[adr : adr + n]) * decay
 
     with mjcb.register(model, dyn=dyn):

@@ -83,7 +83,7 @@ def _assert_no_warnings(data):
 
 @pytest.mark.parametrize("scene", SCENES)
 def test_user_variant_compiles_without_callbacks(scene):
-    assert mujoco.get_mjcb_act_gain() is None  # FIELD_NOTES 3.2: compile with none installed
+    assert mujoco.get_mjcb_act_gain() is None  # compile with none installed (mjcb.py, Trap 2)
     assert mujoco.get_mjcb_act_bias() is None
     assert mujoco.get_mjcb_act_dyn() is None
     model = _load(scene, builtin=False)
@@ -315,7 +315,7 @@ def _crawl(model, data, frequency_hz, cycles):
     [("horizontal-paper", 0.99), ("vertical-acrylic", 0.97), ("vertical-acrylic-payload", 0.9)],
 )
 def test_gait_advances_a_stroke_per_cycle(scene, min_ratio):
-    # Sanity of the contact model (FIELD_NOTES 3.7): with a servo stroke of 4.35 mm, the
+    # Sanity of the contact model (docs/sources.md, One body per pad): with a servo stroke of 4.35 mm, the
     # robot must advance nearly a stroke per cycle; a shared-load model crawls ~1 %.
     model = _load(scene)
     data = _home(model)

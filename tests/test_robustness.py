@@ -88,7 +88,7 @@ def test_same_inputs_give_bit_identical_results_run_to_run():
 
 
 def test_interpreter_exit_with_open_envs_prints_no_traceback():
-    # Two rendering envs and a simulator left open: exit must stay quiet (FIELD_NOTES 3.10).
+    # Two rendering envs and a simulator left open: exit must stay quiet (docs/sources.md, GL backend).
     code = (
         "from bistable_robot.render import choose_gl_backend; choose_gl_backend()\n"
         "import gymnasium as gym, bistable_robot\n"

@@ -68,7 +68,7 @@ def test_reset_restores_the_bonded_state():
 
 
 def test_a_diverging_run_raises_instead_of_returning_numbers():
-    # 2 ms explicit steps of the stiff link force (FIELD_NOTES 3.11: 2 ms blew up).
+    # 2 ms explicit steps of the stiff link force (docs/sources.md, Timestep: 2 ms blew up).
     with Simulator("horizontal-paper", timestep=2e-3, integrator="Euler") as sim:
         with pytest.raises(SimulationError, match="t="):
             for _ in range(20_000):
