@@ -224,7 +224,7 @@ class CrawlerEnv(MujocoEnv):
         # The Simulator is built before MujocoEnv.__init__ because its timestep (the scene's
         # unless overridden) fixes frame_skip, which MujocoEnv needs as an argument;
         # _initialize_simulation (called by MujocoEnv.__init__) then hands its model over.
-        self.sim: Simulator | None = Simulator(scenario, design=inputs.design, settings=inputs.settings)
+        self.sim: Simulator | None = Simulator(scenario, inputs=inputs)
         try:
             dt = self.sim.model.opt.timestep
             frame_skip = round(control_period_s / dt)

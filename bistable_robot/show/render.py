@@ -960,7 +960,7 @@ def render_video(
     output.parent.mkdir(parents=True, exist_ok=True)
     rows = panel_rows(height) if panel else 0
     draw_s, written, fell = 0.0, 0, {"reason": None, "at_s": None}
-    with Simulator(scenario, design=inputs.design, settings=inputs.settings) as sim:
+    with Simulator(scenario, inputs=inputs) as sim:
         model, data = sim.model, sim.data
         camera = camera or default_camera(scenario)
         equilibria = sim.actuator.equilibria

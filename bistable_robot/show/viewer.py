@@ -75,7 +75,7 @@ def view_gait(
     from bistable_robot.sim.simulator import Simulator
 
     gait, fell = inputs.gait, None
-    with Simulator(scenario, design=inputs.design, settings=inputs.settings) as sim:
+    with Simulator(scenario, inputs=inputs) as sim:
         data, dt = sim.data, sim.model.opt.timestep
         end_s = math.inf if seconds is None else float(seconds)
         with mujoco.viewer.launch_passive(sim.model, data) as handle:

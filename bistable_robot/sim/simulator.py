@@ -59,6 +59,7 @@ from bistable_robot.model.scenes import (
     GAIT_NAMES,
     SCENARIOS,
     SCENES,
+    RunInputs,
     SimSettings,
     run_inputs,
     unknown_name,
@@ -186,6 +187,10 @@ class Simulator:
         membrane: Include the membrane's force (False: the mechanism alone, Fig. 4b).
         links: Include the links' force (False: the I-DEA, the membrane on a bare frame with
             the shuttle offset ``design.actuator.bonded_offset_m``).
+        inputs: The run's inputs once checked (:func:`~bistable_robot.model.scenes.run_inputs`
+            of ``scenario``), from a caller that checked them itself (``simulate``, ``render``,
+            the viewer, the env): taken as they are, with no ``design``, ``settings`` or
+            overrides beside them.
         **overrides: Design fields (dotted paths or unique leaf names, e.g. ``bias_m``) and
             settings fields applied on top of ``design`` and ``settings``
             (:func:`bistable_robot.model.scenes.run_inputs` checks them).
@@ -201,9 +206,13 @@ class Simulator:
         settings: SimSettings | None = None,
         membrane: bool = True,
         links: bool = True,
+        inputs: RunInputs | None = None,
         **overrides,
     ):
-        inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
+        if inputs is None:
+            inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
+        elif design is not None or settings is not None or overrides:
+            raise ValueError("inputs= are a run's checked inputs: give no design, settings or overrides too")
         self.scenario, self.design, self.settings = scenario, inputs.design, inputs.settings
         self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
         if self._links and not self.design.assembly.axial_stretch:
@@ -1059,7 +1068,7 @@ def simulate(
             f"(one per sample_every_s={sample_every_s:g} s), more than the {MAX_SAMPLES:.0e} allowed "
             f"(about {MAX_SAMPLES * 250 / 1e9:.2g} GB); run fewer cycles or sample less often"
         )
-    simulator = Simulator(scenario, design=inputs.design, settings=inputs.settings)
+    simulator = Simulator(scenario, inputs=inputs)
     with simulator as sim, _progress_bar(progress, cycles * gait.period_s) as bar:
         dt = sim.model.opt.timestep  # run_inputs checked that a cycle spans enough of them
         # Cycle c ends at the step nearest to (c + 1) T: within dt / 2 of the true boundary.

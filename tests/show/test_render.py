@@ -491,3 +491,27 @@ def test_labels_and_key_are_drawn_inside_the_picture(views):
     assert labels["I"]["white"] > 0 and labels["II"]["white"] > 0  # on white boxes
     key = labels["key"]
     assert key["white"] > 20 and key["magenta"] > 20 and key["orange"] > 20  # text, sector and pad swatches
+
+
+def test_a_fall_ends_the_video_at_the_frame_that_shows_it(tmp_path):
+    # The gait loop's off-substrate test runs in render as in simulate: a climber with every
+    # voltage off slides down the wall, and the video stops at the first frame past the fall.
+    from bistable_robot.sim.simulator import simulate
+
+    fell_at = simulate("vertical-acrylic", frequency=0.5, pad_voltage_v=0, actuator_voltage_v=0).summary
+    output = tmp_path / "fall.mp4"
+    code = (
+        "import json\n"
+        "from bistable_robot.show.render import choose_gl_backend, render_video\n"
+        "choose_gl_backend()\n"
+        f"r = render_video('vertical-acrylic', frequency=0.5, seconds=2.0, output={str(output)!r},\n"
+        "                 width=96, height=72, fps=10, progress=False, pad_voltage_v=0, actuator_voltage_v=0)\n"
+        "print(json.dumps(r))\n"
+    )
+    result = json.loads(_run(code).stdout.splitlines()[-1])
+    assert result["fell"] is True and result["fell_reason"].startswith("fell:")
+    # Found at the end of an mj_step call: after simulate's (which calls at every 1 ms sample),
+    # within the frame period.
+    assert fell_at["fell_at_s"] - 1e-9 <= result["fell_at_s"] <= fell_at["fell_at_s"] + 0.1
+    assert result["frames"] == round(result["fell_at_s"] * 10) + 1 < 20
+    assert _decode(output).shape[0] == result["frames"]
