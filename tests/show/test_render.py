@@ -505,7 +505,8 @@ def test_a_fall_ends_the_video_at_the_frame_that_shows_it(tmp_path):
         "from bistable_robot.show.render import choose_gl_backend, render_video\n"
         "choose_gl_backend()\n"
         f"r = render_video('vertical-acrylic', frequency=0.5, seconds=2.0, output={str(output)!r},\n"
-        "                 width=96, height=72, fps=10, progress=False, pad_voltage_v=0, actuator_voltage_v=0)\n"
+        "                 width=96, height=72, fps=10, progress=False,\n"
+        "                 pad_voltage_v=0, actuator_voltage_v=0)\n"
         "print(json.dumps(r))\n"
     )
     result = json.loads(_run(code).stdout.splitlines()[-1])
