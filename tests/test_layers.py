@@ -45,4 +45,4 @@ def test_every_module_sits_in_a_layer():
     # The package's top holds only its front (the public names), the forwarder of old paths and
     # the CLI; everything else lives in a layer, so that the rule covers it.
     top = sorted(p.name for p in PACKAGE.glob("*.py"))
-    assert top == ["__init__.py", "_moved.py", "cli.py"]
+    assert top == ["__init__.py", "_moved.py"] and (PACKAGE / "cli" / "__init__.py").is_file()

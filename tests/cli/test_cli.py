@@ -5,6 +5,7 @@ import json
 import pytest
 
 from bistable_robot import cli
+from bistable_robot.cli._options import _run_overrides
 
 SUBCOMMANDS = ("forces", "mechanism", "bidea")
 
@@ -79,7 +80,7 @@ def test_every_physical_flag_names_its_unit_in_metavar_and_help(command, flag, m
 
 
 def test_no_flag_reads_a_bare_float():
-    # A physical flag reads units.quantity (cli._quantity); only --fps (frames per simulated
+    # A physical flag reads units.quantity (cli._types._quantity); only --fps (frames per simulated
     # second, a count) is a plain float.
     flags = {(name, a.option_strings[-1]) for name, sub in _subparsers().items() for a in sub._actions
              if a.type is float}  # fmt: skip
@@ -223,4 +224,4 @@ def test_a_flag_and_set_naming_one_field_are_refused_not_ranked(argv, line, caps
 def test_a_run_flag_and_set_naming_one_override_are_refused(flags, setting):
     args = cli.build_parser().parse_args([*CRAWL, *flags, "--set", setting])
     with pytest.raises(ValueError, match=rf"^{flags[0]} and --set {setting.split('=')[0]} both set "):
-        cli._run_overrides(args)
+        _run_overrides(args)

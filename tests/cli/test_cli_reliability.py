@@ -488,7 +488,8 @@ def test_ctrl_c_during_a_render_leaves_no_video_and_no_ffmpeg(tmp_path):
 def test_render_takes_the_same_run_options_as_crawl():
     # One set of options, one meaning: --fast is the reduced model in both (render's shading
     # switch is --plain), and --bias, --reverse, --timestep, --integrator, --set reach the run.
-    from bistable_robot.cli import _run_overrides, build_parser
+    from bistable_robot.cli import build_parser
+    from bistable_robot.cli._options import _run_overrides
 
     run = ["--scenario", HP, "--frequency", "1", "--bias", "4.5", "--reverse", "--fast", "--timestep", "2e-4",
            "--integrator", "rk4", "--set", "release_time_s=0.1"]  # fmt: skip
