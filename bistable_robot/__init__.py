@@ -40,9 +40,9 @@ _moved.install()
 
 
 def simulate(scenario: str, **kwargs):
-    """Run a gait in a scenario: :func:`bistable_robot.sim.simulator.simulate` (imported on first
+    """Run a gait in a scenario: :func:`bistable_robot.sim.rollout.simulate` (imported on first
     use, because importing MuJoCo must wait for a renderer's GL backend choice)."""
-    from bistable_robot.sim.simulator import simulate as _simulate
+    from bistable_robot.sim.rollout import simulate as _simulate
 
     return _simulate(scenario, **kwargs)
 

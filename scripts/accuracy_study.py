@@ -130,7 +130,7 @@ def _rest_speed(overrides: dict) -> float:
 
 def evaluate(setting: dict) -> dict:
     """Every output under one setting, with its cost and failure (if any)."""
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     overrides = _overrides(setting)
     row = dict(setting)

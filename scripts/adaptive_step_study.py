@@ -41,7 +41,7 @@ START, END = "<!-- adaptive:start -->", "<!-- adaptive:end -->"
 
 def crawl(scenario: str, frequency: float, cycles: int, window: float) -> dict:
     """One crawl: all-fine for ``window`` 0, else the default coarse step after that window."""
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     steps = {"coarse_timestep": 0.0} if window == 0 else {"fine_window_s": window}
     summary = simulate(scenario, frequency=frequency, cycles=cycles, **steps).summary

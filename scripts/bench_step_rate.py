@@ -40,7 +40,8 @@ from bistable_robot.model.design import calibrated_design
 from bistable_robot.model.scenes import SimSettings
 from bistable_robot.physics.gait import Voltages
 from bistable_robot.sim.model_builder import build_model
-from bistable_robot.sim.simulator import SCENARIOS, Simulator, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import SCENARIOS, Simulator
 from bistable_robot.util.atomic import atomic_write
 
 PUSH = Voltages(sector_i=0.0, sector_ii=4000.0, outer_pads=2500.0, middle_pad=0.0)

@@ -30,7 +30,8 @@ from pathlib import Path
 
 import bistable_robot
 from bistable_robot.model.scenes import CALLBACK_ENV
-from bistable_robot.sim.simulator import SCENARIOS, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import SCENARIOS
 from bistable_robot.util.atomic import atomic_write
 
 PAPER_SPEED_MM_S = {("horizontal-paper", 1.0): 3.33}

@@ -119,7 +119,7 @@ def _fit_release_time(design: RobotDesign) -> tuple[RobotDesign, dict]:
 
 
 def _crawl(design: RobotDesign) -> dict:
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     try:
         summary = simulate("horizontal-paper", frequency=1.0, cycles=4, design=design).summary

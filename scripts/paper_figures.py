@@ -39,7 +39,7 @@ TABLE_START, TABLE_END = "<!-- table:start -->", "<!-- table:end -->"
 
 
 def _sensitivity_crawl(frequency: float) -> dict:
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     cycles = 3 if frequency < 0.5 else 4
     return simulate("horizontal-paper", frequency=frequency, cycles=cycles, **SENSITIVITY).summary

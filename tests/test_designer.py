@@ -14,7 +14,8 @@ from bistable_robot.physics import pad
 from bistable_robot.physics.drive import Drive
 from bistable_robot.physics.gait import Voltages
 from bistable_robot.physics.mechanism import MechanismParams, mechanism_force
-from bistable_robot.sim.simulator import Simulator, _switching, simulate
+from bistable_robot.sim.rollout import _switching, simulate
+from bistable_robot.sim.simulator import Simulator
 from bistable_robot.studies.bench import PAPER_BENCH, BenchRow
 from bistable_robot.studies.calibration import calibrate
 from bistable_robot.util.errors import NoSwitchWarning

@@ -8,8 +8,15 @@ before importing mujoco, is imported inside it.
 from __future__ import annotations
 
 import argparse
+import sys
 
-from bistable_robot.cli._options import _add_design_arguments, _add_run_arguments, _design, _run_overrides
+from bistable_robot.cli._options import (
+    EXIT_FAILED,
+    _add_design_arguments,
+    _add_run_arguments,
+    _design,
+    _run_overrides,
+)
 from bistable_robot.cli._types import FREQUENCY_HELP, _hertz, _seconds
 from bistable_robot.model.scenes import SCENARIOS
 
@@ -119,4 +126,7 @@ def run(args) -> int:
         f"rendered at {result['rendering_fps']:.1f} frames/s ({result['backend']}, camera "
         f"{result['camera']}): {result['output']}"
     )
+    if result["fell"]:  # a run that went wrong never exits 0; the video shows the fall
+        print(f"error: t={result['fell_at_s']:.6g} s: {result['fell_reason']}", file=sys.stderr)
+        return EXIT_FAILED
     return 0

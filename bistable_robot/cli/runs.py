@@ -111,7 +111,7 @@ def _add_view(subparsers) -> None:
 def run_crawl(args) -> int:
     """The handler of ``crawl``: one run, its summary, and the trajectory if asked for."""
     from bistable_robot.show.trajectory import check_trajectory_path, write_trajectory
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     if args.trajectory is not None:  # a wrong ending or an unwritable folder: before any work
         check_trajectory_path(args.trajectory)

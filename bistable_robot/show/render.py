@@ -906,7 +906,7 @@ def render_video(
         progress: Show a tqdm progress bar (on stderr).
         design: The robot; default the calibrated design.
         **simulator_overrides: Design, settings and gait fields, as for
-            :func:`~bistable_robot.sim.simulator.simulate` (``bias_m``, ``timestep``, the gait's
+            :func:`~bistable_robot.sim.rollout.simulate` (``bias_m``, ``timestep``, the gait's
             ``reverse``, ...), checked by :func:`bistable_robot.model.scenes.run_inputs`.
 
     Returns:

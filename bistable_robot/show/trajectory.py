@@ -1,6 +1,6 @@
 """A gait run's time series as a file (CSV or NPZ), read back, and drawn to a PNG.
 
-One row per sample of a :class:`~bistable_robot.sim.simulator.Run`; SI units, the unit at the end
+One row per sample of a :class:`~bistable_robot.sim.rollout.Run`; SI units, the unit at the end
 of every column name (:data:`COLUMNS`). The CSV has one header line and then numbers only, in
 ``%.17g`` (each float64 reads back to the same bits), so any CSV reader takes it. The NPZ holds
 one array per column under the same names and ``metadata``, a JSON string: the run's summary,
@@ -68,7 +68,7 @@ def check_trajectory_path(path, what: str = "--trajectory") -> Path:
 
 
 def columns(run) -> dict[str, np.ndarray]:
-    """``{name: (n,) float64 array}`` of a :class:`~bistable_robot.sim.simulator.Run`, in
+    """``{name: (n,) float64 array}`` of a :class:`~bistable_robot.sim.rollout.Run`, in
     :data:`COLUMNS` order."""
     data = {
         "time_s": run.time_s,
@@ -95,7 +95,7 @@ def write_trajectory(run, path, *, partial: bool = False) -> Path:
     """Write ``run``'s time series to ``path`` (``.csv`` or ``.npz``), atomically.
 
     Args:
-        run: A :class:`~bistable_robot.sim.simulator.Run` (or a failed run's ``partial_run``).
+        run: A :class:`~bistable_robot.sim.rollout.Run` (or a failed run's ``partial_run``).
         path: The file; its ending picks the format (:data:`SUFFIXES`).
         partial: The run failed: the file holds its samples up to the failure (recorded in the
             NPZ's metadata; the CSV holds numbers only).

@@ -48,7 +48,7 @@ def view_gait(
         design: The robot; default the calibrated design.
         seconds: Stop the physics after this much simulated time (s); None runs until the window
             is closed. The window stays open after the physics stops.
-        **overrides: Design, settings and gait fields, as :func:`bistable_robot.sim.simulator.simulate`
+        **overrides: Design, settings and gait fields, as :func:`bistable_robot.sim.rollout.simulate`
             takes (checked by :func:`bistable_robot.model.scenes.run_inputs` before anything opens).
 
     Returns:

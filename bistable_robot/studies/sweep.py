@@ -1,4 +1,4 @@
-"""Parameter sweeps of :func:`~bistable_robot.sim.simulator.simulate`: crawl speed against gait
+"""Parameter sweeps of :func:`~bistable_robot.sim.rollout.simulate`: crawl speed against gait
 frequency and any of its overrides, on any :class:`concurrent.futures.Executor`.
 
 The grid is ``frequencies x product(params values)``. Each point runs in a worker through
@@ -129,7 +129,7 @@ def run_point(scenario: str, frequency_hz: float, params: dict, cycles: int | st
     """
     from bistable_robot import __version__
     from bistable_robot.model.scenes import study_callback
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
     from bistable_robot.util.errors import SimulationError
 
     started = time.perf_counter()

@@ -67,7 +67,7 @@ def _crawl(
     scenario: str, frequency: float, cycles: int | None = None, design=None, settings: dict | None = None
 ) -> dict:
     from bistable_robot.model.scenes import study_callback
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
     from bistable_robot.util.errors import SimulationError
 
     cycles = cycles or crawl_cycles(frequency)

@@ -15,7 +15,8 @@ from bistable_robot.physics.gait import Gait
 from bistable_robot.physics.mechanism import MechanismLookup, MechanismParams, mechanism_force
 from bistable_robot.physics.pad import PadParams
 from bistable_robot.sim import mjcb
-from bistable_robot.sim.simulator import Simulator, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import Simulator
 
 NAN, INF = float("nan"), float("inf")
 HP = "horizontal-paper"

@@ -2,7 +2,7 @@
 stdout, output paths checked before any work, no silently dropped list elements, and Ctrl-C
 that ends in one line, exit 130, no lost rows and no leftover processes.
 
-Where a test needs results rather than physics, :func:`bistable_robot.sim.simulator.simulate` or
+Where a test needs results rather than physics, :func:`bistable_robot.sim.rollout.simulate` or
 :func:`bistable_robot.studies.validation.validate` is replaced by a canned answer (it tests the
 plumbing); the sweep points that do run are 1-2 Hz with 2 cycles (about 1 s of wall time).
 """
@@ -74,7 +74,7 @@ def serial(monkeypatch):
 @pytest.fixture
 def fake_simulate(monkeypatch):
     """simulate() answers from ``answers[frequency]`` (a summary dict) without running anything."""
-    import bistable_robot.sim.simulator as simulator
+    import bistable_robot.sim.rollout as rollout
 
     answers: dict[float, dict] = {}
 
@@ -83,7 +83,7 @@ def fake_simulate(monkeypatch):
         base |= {"timestep": 0.00025, "integrator": "implicitfast"}
         return SimpleNamespace(summary=base | answers.get(frequency, {}))
 
-    monkeypatch.setattr(simulator, "simulate", simulate)
+    monkeypatch.setattr(rollout, "simulate", simulate)
     return answers
 
 
@@ -341,10 +341,10 @@ BAD_INPUT = [
 @pytest.fixture
 def no_work(monkeypatch):
     """Any simulation, validation run or render fails the test: refusals come before work."""
-    import bistable_robot.sim.simulator as simulator
+    import bistable_robot.sim.rollout as rollout
 
     monkeypatch.setattr(validation, "validate", _no_work)
-    monkeypatch.setattr(simulator, "simulate", _no_work)
+    monkeypatch.setattr(rollout, "simulate", _no_work)
     monkeypatch.setattr(sw, "default_executor", _no_work)
     monkeypatch.setattr("bistable_robot.show.render.choose_gl_backend", _no_work)
     monkeypatch.setattr("bistable_robot.studies.report.force_laws_report", _no_work)

@@ -20,7 +20,8 @@ from gymnasium.utils.env_checker import check_env
 
 from bistable_robot.physics.gait import Gait
 from bistable_robot.sim import mjcb
-from bistable_robot.sim.simulator import SCENARIOS, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import SCENARIOS
 
 IDS = benvs.register_envs()
 PAPER = "BistableRobot/HorizontalPaper-v0"

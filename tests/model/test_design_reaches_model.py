@@ -113,7 +113,7 @@ def test_a_design_file_read_back_gives_a_bit_identical_run(tmp_path):
     in memory (floats are written by repr)."""
     from bistable_robot.cli import main
     from bistable_robot.model.design import load_design
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     path = tmp_path / "d.toml"
     argv = ["design", "--set", "release_time_s=0.1234567890123", "--set", "link_width_m=6.1e-4"]

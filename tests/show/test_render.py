@@ -496,7 +496,7 @@ def test_labels_and_key_are_drawn_inside_the_picture(views):
 def test_a_fall_ends_the_video_at_the_frame_that_shows_it(tmp_path):
     # The gait loop's off-substrate test runs in render as in simulate: a climber with every
     # voltage off slides down the wall, and the video stops at the first frame past the fall.
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     fell_at = simulate("vertical-acrylic", frequency=0.5, pad_voltage_v=0, actuator_voltage_v=0).summary
     output = tmp_path / "fall.mp4"
@@ -516,3 +516,17 @@ def test_a_fall_ends_the_video_at_the_frame_that_shows_it(tmp_path):
     assert fell_at["fell_at_s"] - 1e-9 <= result["fell_at_s"] <= fell_at["fell_at_s"] + 0.1
     assert result["frames"] == round(result["fell_at_s"] * 10) + 1 < 20
     assert _decode(output).shape[0] == result["frames"]
+
+
+def test_cli_render_of_a_fall_writes_the_video_and_exits_3(tmp_path):
+    output = tmp_path / "fall.mp4"
+    done = subprocess.run(
+        [PYTHON, "-m", "bistable_robot.cli", "render", "--scenario", "vertical-acrylic", "--frequency", "0.5",
+         "--seconds", "1", "-o", str(output), "--width", "64", "--height", "48", "--fps", "10", "--plain",
+         "--set", "pad_voltage_v=0", "--set", "actuator_voltage_v=0", "--no-progress"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 3, done.stderr
+    assert done.stderr.startswith("error: t=") and ": fell:" in done.stderr
+    assert len(done.stderr.splitlines()) == 1
+    assert 1 <= _decode(output).shape[0] < 10  # the video ends at the frame that shows the fall

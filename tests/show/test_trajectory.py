@@ -1,4 +1,4 @@
-"""The time series of a gait run (simulator.Run) and its file (trajectory.py, crawl --trajectory, plot).
+"""The time series of a gait run (rollout.Run) and its file (trajectory.py, crawl --trajectory, plot).
 
 Checked against independent results: the velocities against the positions through the
 integrator's own update (MuJoCo's Euler-type schemes advance q by dt times the new velocity,
@@ -18,7 +18,7 @@ from PIL import Image
 from bistable_robot import cli
 from bistable_robot.model.scenes import run_inputs
 from bistable_robot.show import trajectory
-from bistable_robot.sim import simulator
+from bistable_robot.sim import rollout, simulator
 from bistable_robot.util.errors import SimulationError
 
 SCENARIO, FREQUENCY_HZ, CYCLES = "horizontal-paper", 2.0, 2
@@ -54,13 +54,13 @@ SUFFIX_OF_UNIT = {"s": "_s", "m": "_m", "m/s": "_m_s", "V": "_v", "N": "_n", "1"
 @pytest.fixture(scope="module")
 def every_step():
     """A run sampled at every physics step."""
-    return simulator.simulate(SCENARIO, frequency=FREQUENCY_HZ, cycles=CYCLES, sample_every_s=DT_S)
+    return rollout.simulate(SCENARIO, frequency=FREQUENCY_HZ, cycles=CYCLES, sample_every_s=DT_S)
 
 
 @pytest.fixture(scope="module")
 def default_run():
     """The same run at the default 1 ms sampling."""
-    return simulator.simulate(SCENARIO, frequency=FREQUENCY_HZ, cycles=CYCLES)
+    return rollout.simulate(SCENARIO, frequency=FREQUENCY_HZ, cycles=CYCLES)
 
 
 def test_columns_carry_their_si_unit_in_the_name():
@@ -219,7 +219,7 @@ def test_crawl_refuses_a_wrong_ending_before_simulating(monkeypatch, capsys):
     def no_run(*args, **kwargs):
         raise AssertionError("simulated despite the bad --trajectory")
 
-    monkeypatch.setattr(simulator, "simulate", no_run)
+    monkeypatch.setattr(rollout, "simulate", no_run)
     argv = ["crawl", "--scenario", SCENARIO, "--frequency", "2", "--trajectory", "run.txt"]
     assert cli.main(argv) == cli.EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip()
@@ -253,7 +253,7 @@ def test_a_fall_writes_the_samples_to_the_fall_and_exits_3(tmp_path, capsys):
 def test_a_divergence_writes_a_partial_file_and_exits_3(tmp_path, capsys):
     # 2 ms explicit Euler: the snapping shuttle leaves the links' range within a few steps.
     with pytest.raises(SimulationError) as failure:
-        simulator.simulate(SCENARIO, frequency=2.0, cycles=2, timestep=2e-3, integrator="euler")
+        rollout.simulate(SCENARIO, frequency=2.0, cycles=2, timestep=2e-3, integrator="euler")
     partial = failure.value.partial_run
     assert partial.summary["partial"] is True and partial.summary["error"] == str(failure.value)
     assert 0 < len(partial.time_s) == len(partial.membrane_force_n)

@@ -10,7 +10,8 @@ import pytest
 
 from bistable_robot.model.scenes import COARSE_TIMESTEP_S, FINE_WINDOW_S, SimSettings, run_inputs, step_plan
 from bistable_robot.physics.gait import Gait
-from bistable_robot.sim.simulator import STRIDE_TOLERANCE, Simulator, simulate
+from bistable_robot.sim.rollout import STRIDE_TOLERANCE, simulate
+from bistable_robot.sim.simulator import Simulator
 
 ADAPTIVE_TOLERANCE = 0.005
 """Largest relative difference of a crawl speed between the adaptive and the all-fine run."""

@@ -19,7 +19,8 @@ from mujoco import rollout
 from bistable_robot import cli
 from bistable_robot.physics.gait import Gait, Voltages
 from bistable_robot.sim import compiled, mjcb
-from bistable_robot.sim.simulator import Simulator, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import Simulator
 from bistable_robot.util.errors import SimulationError
 
 

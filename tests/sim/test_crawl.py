@@ -16,7 +16,8 @@ from bistable_robot.model.design import calibrated_design
 from bistable_robot.model.scenes import BENCHES, SCENARIOS, VERTICAL_SCENARIOS
 from bistable_robot.physics import bidea, dea
 from bistable_robot.physics.gait import Voltages
-from bistable_robot.sim.simulator import Simulator, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import Simulator
 
 ALL_PADS_HOLD = Voltages(sector_i=0.0, sector_ii=0.0, outer_pads=2500.0, middle_pad=2500.0)
 

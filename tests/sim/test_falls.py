@@ -11,6 +11,7 @@ from bistable_robot.envs.crawler_env import CrawlerEnv
 from bistable_robot import cli
 from bistable_robot.model.scenes import SCENARIOS, VERTICAL_SCENARIOS
 from bistable_robot.sim import mjcb
+from bistable_robot.sim.rollout import simulate
 from bistable_robot.sim.simulator import (
     MAX_DROP_M,
     MAX_HEIGHT_M,
@@ -19,7 +20,6 @@ from bistable_robot.sim.simulator import (
     SUBSTRATE_HALF_SIZE_M,
     Simulator,
     scene_path,
-    simulate,
 )
 from bistable_robot.util.errors import SimulationError
 

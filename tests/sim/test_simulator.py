@@ -90,7 +90,7 @@ def test_unknown_scenario_lists_the_known_ones():
 
 
 def test_simulate_refuses_a_frequency_the_timestep_cannot_resolve_and_too_few_cycles():
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     with pytest.raises(ValueError, match="frequency"):
         simulate("horizontal-paper", frequency=20.0, cycles=2, timestep=1e-3, actuator_delay_s=0.0)

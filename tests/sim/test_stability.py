@@ -12,7 +12,8 @@ import pytest
 from bistable_robot.cli import main
 from bistable_robot.model.scenes import INTEGRATORS
 from bistable_robot.physics.gait import Voltages
-from bistable_robot.sim.simulator import Simulator, simulate
+from bistable_robot.sim.rollout import simulate
+from bistable_robot.sim.simulator import Simulator
 from bistable_robot.util.errors import SimulationError
 
 STABLE_S, FAILING_S = 2.5e-4, 3e-3

@@ -229,7 +229,7 @@ def test_a_crawl_speed_row_recovers_the_release_time_that_made_it():
     # pads release in 0.3 s: the fit must return 0.15 s (to the 10 us of Brent's tolerance,
     # within 1e-3 relative) and touch nothing else.
     from bistable_robot.model.design import calibrated_design
-    from bistable_robot.sim.simulator import simulate
+    from bistable_robot.sim.rollout import simulate
 
     truth = calibrated_design().replace({"pads.release_time_s": 0.15})
     # Crawled as the fit crawls (calibration._crawl_speed: the fine step throughout).

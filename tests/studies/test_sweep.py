@@ -229,7 +229,7 @@ def test_diverging_point_gets_an_error_row_and_the_sweep_finishes(tmp_path):
     assert row["version"] == bistable_robot.__version__
     assert rows[0]["error"] == row["error"]
     with pytest.raises(SimulationError):  # what the sweep turned into a row
-        from bistable_robot.sim.simulator import simulate
+        from bistable_robot.sim.rollout import simulate
 
         simulate(SCENARIO, frequency=1.0, cycles=CYCLES, timestep=0.005)
 

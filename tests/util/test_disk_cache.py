@@ -117,7 +117,7 @@ def test_the_test_session_keeps_its_tables_apart_from_the_users():
 
 RUN = """
 import hashlib, json, sys
-from bistable_robot.sim.simulator import simulate
+from bistable_robot.sim.rollout import simulate
 
 run = simulate("horizontal-paper", frequency=10, cycles=2)
 names = ("time_s", "frame_x_m", "shuttle_u_m", "mechanism_force_n")
