@@ -294,6 +294,16 @@ def _one_name(key: str) -> str:
     return RobotDesign.resolve(key) if key in DESIGN_NAMES else key
 
 
+def _run_inputs(args):
+    """A gait command's run inputs, built and checked once here from its flags, ``--design``
+    and ``--set`` (:func:`~bistable_robot.model.scenes.run_inputs`); the run takes them as they are."""
+    from bistable_robot.model.scenes import run_inputs
+
+    return run_inputs(
+        args.scenario, frequency=args.frequency, design=_design(args), overrides=_run_overrides(args)
+    )
+
+
 def _run_overrides(args) -> dict:
     """``--set`` and the options of :func:`_add_run_arguments` as simulator overrides."""
     given = {key: getattr(args, key, None) for key in ("bias_m", "timestep", "integrator", "callback")}

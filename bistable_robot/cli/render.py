@@ -14,8 +14,7 @@ from bistable_robot.cli._options import (
     EXIT_FAILED,
     _add_design_arguments,
     _add_run_arguments,
-    _design,
-    _run_overrides,
+    _run_inputs,
 )
 from bistable_robot.cli._types import FREQUENCY_HELP, _hertz, _seconds
 from bistable_robot.model.scenes import SCENARIOS
@@ -117,8 +116,7 @@ def run(args) -> int:
         plain=args.plain,
         panel=args.panel,
         progress=not args.no_progress,
-        design=_design(args),
-        **_run_overrides(args),
+        inputs=_run_inputs(args),
     )
     print(
         f"{result['frames']} frames {result['video_width']}x{result['video_height']} "

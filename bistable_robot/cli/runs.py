@@ -18,8 +18,7 @@ from bistable_robot.cli._options import (
     EXIT_FAILED,
     _add_design_arguments,
     _add_run_arguments,
-    _design,
-    _run_overrides,
+    _run_inputs,
 )
 from bistable_robot.cli._types import FREQUENCY_HELP, _cycles, _hertz, _seconds
 from bistable_robot.model.scenes import SCENARIOS
@@ -116,14 +115,10 @@ def run_crawl(args) -> int:
     if args.trajectory is not None:  # a wrong ending or an unwritable folder: before any work
         check_trajectory_path(args.trajectory)
     progress = not args.no_progress and sys.stderr.isatty()
+    inputs = _run_inputs(args)  # built and checked once, here: the run takes them as they are
     try:
         run = simulate(
-            args.scenario,
-            frequency=args.frequency,
-            cycles=args.cycles,
-            progress=progress,
-            design=_design(args),
-            **_run_overrides(args),
+            args.scenario, frequency=args.frequency, cycles=args.cycles, progress=progress, inputs=inputs
         )
     except SimulationError as error:
         partial = getattr(error, "partial_run", None)
@@ -242,9 +237,8 @@ def run_view(args) -> int:
         result = view_gait(
             args.scenario,
             frequency=args.frequency,
-            design=_design(args),
             seconds=args.seconds,
-            **_run_overrides(args),
+            inputs=_run_inputs(args),
         )
     except NoDisplayError as error:  # this machine cannot open a window: nothing was run
         print(f"error: {error}", file=sys.stderr)

@@ -218,13 +218,15 @@ def override_names() -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class RunInputs:
-    """A run's inputs once checked: the design, the settings, the gait (None for a bench) and
-    the steps they make (:class:`StepPlan`)."""
+    """A run's inputs once checked: the design, the settings, the gait (None for a bench), the
+    steps they make (:class:`StepPlan`) and the overrides they were made with (as given, for the
+    run's record)."""
 
     design: RobotDesign
     settings: SimSettings
     gait: Gait | None
     plan: StepPlan
+    overrides: Mapping[str, object] = dataclasses.field(default_factory=dict)
 
 
 def run_inputs(
@@ -290,7 +292,7 @@ def run_inputs(
     plan = step_plan(scenario, settings, design)
     dt = plan.fine_s
     if not gait:
-        return RunInputs(design, settings, None, plan)
+        return RunInputs(design, settings, None, plan, dict(overrides or {}))
     run_gait = Gait(frequency_hz=frequency, **gait_fields)
     if run_gait.actuator_voltage_v > design.max_sector_voltage_v:
         raise ValueError(
@@ -305,7 +307,30 @@ def run_inputs(
             f"frequency={frequency!r} Hz is too high for the timestep {dt:g} s: a cycle must span at "
             f"least {MIN_STEPS_PER_CYCLE} steps, so frequency <= {1 / (MIN_STEPS_PER_CYCLE * dt):g} Hz"
         )
-    return RunInputs(design, settings, run_gait, plan)
+    return RunInputs(design, settings, run_gait, plan, dict(overrides or {}))
+
+
+def inputs_of_run(
+    scenario: str,
+    *,
+    frequency: float,
+    inputs: RunInputs | None = None,
+    design: RobotDesign | None = None,
+    settings: SimSettings | None = None,
+    overrides: Mapping[str, object] | None = None,
+) -> RunInputs:
+    """A gait run's inputs: ``inputs`` as a caller built and checked them with
+    :func:`run_inputs` (the CLI does), taken as they are, with nothing beside them; else
+    :func:`run_inputs` of the rest. The one entry of ``simulate``, ``render_video`` and the viewer."""
+    if inputs is None:
+        return run_inputs(
+            scenario, frequency=frequency, design=design, settings=settings, overrides=overrides
+        )
+    if design is not None or settings is not None or overrides:
+        raise ValueError("inputs= are a run's checked inputs: give no design, settings or overrides too")
+    if inputs.gait is None or inputs.gait.frequency_hz != frequency:
+        raise ValueError(f"inputs= were checked for another run than frequency={frequency!r} Hz with a gait")
+    return inputs
 
 
 def study_callback(callback: str | None = None) -> str:

@@ -871,6 +871,7 @@ def render_video(
     panel: bool = False,
     progress: bool = True,
     design=None,
+    inputs=None,
     **simulator_overrides,
 ) -> dict:
     """Run the default :class:`~bistable_robot.physics.gait.Gait` on a Simulator and write an MP4 of it.
@@ -905,6 +906,9 @@ def render_video(
             the gait frequency and the design's digest (:func:`~bistable_robot.show.trajectory.run_title`).
         progress: Show a tqdm progress bar (on stderr).
         design: The robot; default the calibrated design.
+        inputs: The run's inputs as the caller checked them
+            (:func:`~bistable_robot.model.scenes.inputs_of_run`), instead of ``design`` and the
+            overrides.
         **simulator_overrides: Design, settings and gait fields, as for
             :func:`~bistable_robot.sim.rollout.simulate` (``bias_m``, ``timestep``, the gait's
             ``reverse``, ...), checked by :func:`bistable_robot.model.scenes.run_inputs`.
@@ -949,11 +953,13 @@ def render_video(
     import mediapy
     from tqdm import tqdm
 
-    from bistable_robot.model.scenes import run_inputs
+    from bistable_robot.model.scenes import inputs_of_run
     from bistable_robot.show.trajectory import run_title
     from bistable_robot.sim.simulator import Simulator
 
-    inputs = run_inputs(scenario, frequency=frequency, design=design, overrides=simulator_overrides)
+    inputs = inputs_of_run(
+        scenario, frequency=frequency, inputs=inputs, design=design, overrides=simulator_overrides
+    )
     gait = inputs.gait
     ensure_ffmpeg()
     output = Path(output)

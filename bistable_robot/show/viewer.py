@@ -38,6 +38,7 @@ def view_gait(
     frequency: float,
     design=None,
     seconds: float | None = None,
+    inputs=None,
     **overrides,
 ) -> dict:
     """Run the Fig. 9c gait in ``scenario`` in MuJoCo's viewer, in real time, until the window closes.
@@ -46,6 +47,9 @@ def view_gait(
         scenario: A name of :data:`~bistable_robot.model.scenes.SCENARIOS`.
         frequency: Gait frequency (Hz).
         design: The robot; default the calibrated design.
+        inputs: The run's inputs as the caller checked them
+            (:func:`~bistable_robot.model.scenes.inputs_of_run`), instead of ``design`` and the
+            overrides.
         seconds: Stop the physics after this much simulated time (s); None runs until the window
             is closed. The window stays open after the physics stops.
         **overrides: Design, settings and gait fields, as :func:`bistable_robot.sim.rollout.simulate`
@@ -65,10 +69,10 @@ def view_gait(
         isinstance(seconds, int | float) and math.isfinite(seconds) and seconds > 0
     ):
         raise ValueError(f"seconds={seconds!r} must be a finite number of seconds > 0, or None")
-    from bistable_robot.model.scenes import run_inputs
+    from bistable_robot.model.scenes import inputs_of_run
 
     # Bad input first (named as everywhere), then whether a window can open at all.
-    inputs = run_inputs(scenario, frequency=frequency, design=design, overrides=overrides)
+    inputs = inputs_of_run(scenario, frequency=frequency, inputs=inputs, design=design, overrides=overrides)
     require_viewer("the viewer")
     import mujoco.viewer
 

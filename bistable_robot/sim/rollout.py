@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bistable_robot.model.design import RobotDesign, calibrated_design
-from bistable_robot.model.scenes import GAIT_NAMES, SCENES, RunInputs, SimSettings, run_inputs
+from bistable_robot.model.scenes import GAIT_NAMES, SCENES, RunInputs, SimSettings, inputs_of_run
 from bistable_robot.physics.gait import Gait, Voltages
 from bistable_robot.sim.simulator import ACTUATOR_REFERENCE_V, Simulator
 from bistable_robot.util.checks import require_finite
@@ -245,13 +245,10 @@ def simulate(
     """
     cycles, auto = _checked_cycles(cycles, max_cycles)
     _check_sampling(sample_every_s)
-    if inputs is None:
-        inputs = run_inputs(
-            scenario, frequency=frequency, design=design, settings=settings, overrides=overrides
-        )
-    elif design is not None or settings is not None or overrides:
-        raise ValueError("inputs= are a run's checked inputs: give no design, settings or overrides too")
-    command = _command(controller, inputs.gait, overrides)
+    inputs = inputs_of_run(
+        scenario, frequency=frequency, inputs=inputs, design=design, settings=settings, overrides=overrides
+    )
+    command = _command(controller, inputs.gait, inputs.overrides)
     _check_samples(cycles, inputs.gait, sample_every_s)
     with (
         Simulator(scenario, inputs=inputs) as sim,
@@ -263,10 +260,14 @@ def simulate(
         except SimulationError as error:
             # The samples up to the failure are what a researcher diagnosing it needs.
             partial = {"scenario": scenario, "frequency_hz": frequency, "partial": True, "error": str(error)}
-            partial |= {"cycles": rollout.cycles_run, **_step_summary(sim), "overrides": dict(overrides)}
+            partial |= {
+                "cycles": rollout.cycles_run,
+                **_step_summary(sim),
+                "overrides": dict(inputs.overrides),
+            }
             error.partial_run = _run_of(rollout.buffer, rollout.n, partial)
             raise
-        summary = _summary(sim, rollout, frequency, overrides)
+        summary = _summary(sim, rollout, frequency, inputs.overrides)
     return _run_of(rollout.buffer, rollout.n, summary)
 
 
