@@ -101,7 +101,9 @@ def _measured_claims() -> list[tuple[str, str, str]]:
     drive, membrane = design["drive"], design["membrane"]
     farads, amps = drive["sector_capacitance_f"], drive["current_limit_a"]
     times = [membrane[f"branch_{i}_time_s"] for i in range(1, membrane["branch_count"] + 1)]
-    release = _doc("bistable_robot/data/calibration.json")["fitted"]["release_time_s"]  # scripts/calibrate.py
+    release = _doc("bistable_robot/data/calibration.json")["fitted"][
+        "pads.release_time_s"
+    ]  # scripts/calibrate.py
     crawl = {  # scripts/crawl_report.py
         (r["scenario"], r["frequency_hz"]): r["speed_mm_s"]
         for r in _doc("docs/crawl_report.jsonl")

@@ -19,17 +19,7 @@ def load() -> dict:
     return json.loads(text)
 
 
-FITTED_FIELDS = {
-    "electrode_width_m": "actuator.electrode_width_m",
-    "shear_modulus_a_pa": "membrane.shear_modulus_a_pa",
-    "ea_force_at_reference_n": "pads.ea_force_at_reference_n",
-    "paper_friction_coefficient": "substrates.paper_friction_coefficient",
-    "kerf_loss_m": "mechanism.kerf_loss_m",
-    "release_time_s": "pads.release_time_s",
-}
-"""Key of each fitted value in ``calibration.json`` -> the design field it sets."""
-
-
 def calibrated_changes() -> dict[str, float]:
-    """``{design path: fitted value}`` of the stored calibration."""
-    return {FITTED_FIELDS[key]: value for key, value in load()["fitted"].items()}
+    """``{design path: fitted value}`` of the stored calibration (its ``fitted`` record, by
+    path: the fits of :data:`bistable_robot.studies.calibration.FITS`)."""
+    return dict(load()["fitted"])

@@ -4,18 +4,10 @@ and a report out; and the stored calibration of the package's default robot.
 :func:`calibrate` fits what the rows of a bench table (:mod:`bistable_robot.studies.bench`) identify
 and leaves every other field at the base design's value. The paper's six calibration data are
 one such table, :data:`~bistable_robot.studies.bench.PAPER_BENCH` (docs/sources.md, The paper; nothing else
-of the paper is used, so every other comparison with the paper is a prediction):
+of the paper is used, so every other comparison with the paper is a prediction).
 
-=============================  ==========================================================
-field fitted                   row of ``PAPER_BENCH`` (paper datum)
-=============================  ==========================================================
-``electrode_width_m``          ``actuator_force``: I-DEA maximum force 180 mN at 4 kV, u = 0
-``shear_modulus_a_pa``         ``actuator_stroke``: I-DEA step displacement 2.89 mm at 4 kV
-``ea_force_at_reference_n``    ``pad_force`` on acrylic, 490 mN at 2.5 kV (Fig. 8)
-paper friction coefficient     ``pad_force`` on paper, 549 mN at 2.5 kV (Fig. 8)
-``kerf_loss_m`` (links)        ``bidea_stroke``: Bi-DEA (h = 4 mm) 4.35 mm at 4 kV (Fig. 6a)
-``release_time_s`` (pads)      ``crawl_speed``: 3.33 mm/s on horizontal paper at 1 Hz (Fig. 11)
-=============================  ==========================================================
+The fits, one row each, are :data:`FITS` (``scripts/calibrate.py`` writes them as the table of
+``docs/calibration.md``).
 
 Fit rules, in this order (each fit uses the fields fitted before it):
 
@@ -65,7 +57,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bistable_robot.model.calibration_record import FITTED_FIELDS
 from bistable_robot.model.design import RobotDesign
 from bistable_robot.physics import bidea, dea, pad
 from bistable_robot.physics.bidea import BiDEA
@@ -548,16 +539,53 @@ def _fit_release_time(design: RobotDesign, rows: Sequence[BenchRow]) -> float:
     return float(least_squares(residuals, root, bounds=RELEASE_BRACKET_S, x_scale=0.01).x[0])
 
 
+@dataclass(frozen=True)
+class Fit:
+    """One fit of :func:`calibrate`: the bench test whose rows identify a design field, the
+    field, the paper's datum it consumes (a key of :mod:`bistable_robot.studies.paper`, the
+    row of :data:`~bistable_robot.studies.bench.PAPER_BENCH` made from it), and how."""
+
+    test: str
+    path: str
+    datum: str
+    how: str
+
+
+FITS = (
+    Fit("actuator_force", "actuator.electrode_width_m", "idea_max_force_4kv",
+        "the I-DEA force is proportional to the electrode width"),
+    Fit("actuator_stroke", "membrane.shear_modulus_a_pa", "idea_stroke_4kv",
+        "relaxed (long-time) quasi-static I-DEA stroke; independent of the electrode width"),
+    Fit("pad_force", "pads.ea_force_at_reference_n", "ea_force_acrylic_2.5kv",
+        "tangential capacity mu (N + F_EA (V/V_ref)^n)"),
+    Fit("pad_force", "substrates.paper_friction_coefficient", "ea_force_paper_2.5kv",
+        "tangential capacity mu (N + F_EA (V/V_ref)^n)"),
+    Fit("bidea_stroke", "mechanism.kerf_loss_m", "bidea_stroke_4kv_h4", "drawn less effective link width"),
+    Fit("crawl_speed", "pads.release_time_s", "speed_horizontal_paper_1hz",
+        "pads' residual-charge release time, from MuJoCo crawls under the design's gait; "
+        "every other speed stays a prediction"),
+)  # fmt: skip
+"""The calibration's fits of the paper's data, in the order :func:`calibrate` makes them (each
+uses the ones before), with the datum each consumes: the one table the stored record's fields,
+the report's notes and the docs' table come from."""
+
+FITTED_PATHS = tuple(f.path for f in FITS)
+"""The design fields the paper's data fit: the stored calibration's, in order."""
+
+
+def _how(path: str) -> str:
+    """How ``path`` is fitted (:data:`FITS`); a substrate's friction as the paper's is."""
+    if path.endswith("_friction_coefficient"):
+        path = "substrates.paper_friction_coefficient"
+    return next(f.how for f in FITS if f.path == path)
+
+
 def fittable_fields() -> tuple[str, ...]:
-    """Every design field some bench test can fit (dotted paths)."""
-    return (
-        "actuator.electrode_width_m",
-        "membrane.shear_modulus_a_pa",
-        "pads.ea_force_at_reference_n",
-        *(f"substrates.{s}_friction_coefficient" for s in SUBSTRATE_NAMES),
-        "mechanism.kerf_loss_m",
-        "pads.release_time_s",
-    )
+    """Every design field some bench test can fit (dotted paths): those of :data:`FITS`, with
+    the friction coefficient of every substrate (a pad row on a substrate whose friction is not
+    kept at its prior fits it)."""
+    frictions = tuple(f"substrates.{s}_friction_coefficient" for s in SUBSTRATE_NAMES)
+    return tuple(dict.fromkeys(p for f in FITS for p in (frictions if "friction" in f.path else (f.path,))))
 
 
 @dataclass(frozen=True)
@@ -708,7 +736,7 @@ def calibrate(
     rows = tuple(r if r.source else replace(r, source=f"data[{i}]") for i, r in enumerate(rows))
     _check_rows_fit_design(design, rows)
     of = {test: [i for i, r in enumerate(rows) if r.test == test] for test in BENCH_TESTS}
-    fitted: list[tuple[str, str, list[int], str]] = []  # (path, test, rows, note)
+    fitted: list[tuple[str, str, list[int], str]] = []  # (path, test, rows, note beside FITS' how)
     notes: list[str] = []
     work = design
 
@@ -718,25 +746,11 @@ def calibrate(
     if of["actuator_force"]:
         width = _fit_electrode_width(work, take("actuator_force"))
         work = _fitted(work, {"actuator.electrode_width_m": width}, take("actuator_force"))
-        fitted.append(
-            (
-                "actuator.electrode_width_m",
-                "actuator_force",
-                of["actuator_force"],
-                "the I-DEA force is proportional to the electrode width",
-            )
-        )
+        fitted.append(("actuator.electrode_width_m", "actuator_force", of["actuator_force"], ""))
     if of["actuator_stroke"]:
         modulus = _fit_modulus(work, take("actuator_stroke"))
         work = _fitted(work, {"membrane.shear_modulus_a_pa": modulus}, take("actuator_stroke"))
-        fitted.append(
-            (
-                "membrane.shear_modulus_a_pa",
-                "actuator_stroke",
-                of["actuator_stroke"],
-                "relaxed (long-time) quasi-static I-DEA stroke; independent of the electrode width",
-            )
-        )
+        fitted.append(("membrane.shear_modulus_a_pa", "actuator_stroke", of["actuator_stroke"], ""))
         if any(r.displacement_m != 0.0 for r in take("actuator_force")):
             width = _fit_electrode_width(work, take("actuator_force"))
             work = _fitted(work, {"actuator.electrode_width_m": width}, take("actuator_force"))
@@ -754,7 +768,7 @@ def calibrate(
             else:
                 name = path.removeprefix("substrates.").removesuffix("_friction_coefficient")
                 used = [i for i in of["pad_force"] if rows[i].substrate == name]
-            fitted.append((path, "pad_force", used, "tangential capacity mu (N + F_EA (V/V_ref)^n)"))
+            fitted.append((path, "pad_force", used, ""))
     checks: set[int] = set()
     stretch = "with axial stretch" if design.assembly.axial_stretch else "inextensible"
     if of["mechanism_drag"]:
@@ -766,7 +780,7 @@ def calibrate(
                 "mechanism.kerf_loss_m",
                 "mechanism_drag",
                 of["mechanism_drag"],
-                f"identifies E w^3; w fitted at E = {E:g} Pa (links {stretch}), loss = drawn - w",
+                f"from the drag curve, which identifies E w^3: w at E = {E:g} Pa (links {stretch})",
             )
         )
         notes.append(
@@ -787,22 +801,14 @@ def calibrate(
                 "mechanism.kerf_loss_m",
                 "bidea_stroke",
                 of["bidea_stroke"],
-                f"drawn less effective link width at E = {design.mechanism.youngs_modulus_pa:g} Pa, "
-                f"bonded at {design.assembly.bonded_state}, links {stretch}, relaxed membrane",
+                f"at E = {design.mechanism.youngs_modulus_pa:g} Pa, bonded at "
+                f"{design.assembly.bonded_state}, links {stretch}, relaxed membrane",
             )
         )
     if of["crawl_speed"]:
         release = _fit_release_time(work, take("crawl_speed"))
         work = _fitted(work, {"pads.release_time_s": release}, take("crawl_speed"))
-        fitted.append(
-            (
-                "pads.release_time_s",
-                "crawl_speed",
-                of["crawl_speed"],
-                "pads' residual-charge release time, from MuJoCo crawls under the design's gait; "
-                "every other speed stays a prediction",
-            )
-        )
+        fitted.append(("pads.release_time_s", "crawl_speed", of["crawl_speed"], ""))
     else:
         warnings.warn(
             "calibrate: no crawl_speed row, so pads.release_time_s, the field that sets the crawl speed, "
@@ -886,7 +892,7 @@ def _report(base, work, rows, fitted, checks, notes) -> CalibrationReport:
                 test=test,
                 rows=tuple(used),
                 rms_residual=float(np.sqrt(np.mean(residual[used] ** 2))),
-                note=f"{note}; fitted to {sources}",
+                note=f"{_how(path)}{'; ' + note if note else ''}; fitted to {sources}",
             )
         )
     done = {f.path for f in fields}
@@ -901,10 +907,10 @@ def _report(base, work, rows, fitted, checks, notes) -> CalibrationReport:
 def paper_record(design: RobotDesign, report: CalibrationReport) -> dict:
     """The record ``data/calibration.json`` holds, from ``calibrate(RobotDesign(), PAPER_BENCH)``.
 
-    The fitted values (keys of :data:`FITTED_FIELDS`), the data used (with sources), what the
+    The fitted values (by design path, :data:`FITTED_PATHS`), the data used (with sources), what the
     calibrated model gives for each datum, the assumptions the fit rests on, and the report.
     """
-    fitted = {key: float(design.get(path)) for key, path in FITTED_FIELDS.items()}
+    fitted = {path: float(design.get(path)) for path in FITTED_PATHS}
     return {
         "fitted": fitted,
         "data": [d.__dict__ for d in DATA.values()],

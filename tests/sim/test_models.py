@@ -165,7 +165,7 @@ def test_vertical_gravity_points_against_crawl_axis(scene):
 def test_pad_friction_matches_substrate(scene, name):
     model = _load(scene)
     # Paper's is fitted to its pad datum; acrylic's is the prior that splits mu (N + F_EA).
-    expected = _calibration()["paper_friction_coefficient"] if name == "paper" else None
+    expected = _calibration()["substrates.paper_friction_coefficient"] if name == "paper" else None
     expected = expected or RobotDesign().substrates.substrate(name).friction_coefficient
     for pad in PADS:
         friction = model.pair_friction[model.pair(f"{pad}_contact").id]
@@ -177,7 +177,7 @@ def test_adhesion_gain_is_calibrated_ea_force():
     model = _load("horizontal-acrylic")
     for pad in PADS:
         act = model.actuator(f"{pad}_adhesion")
-        assert act.gainprm[0] == pytest.approx(_calibration()["ea_force_at_reference_n"], rel=1e-9)
+        assert act.gainprm[0] == pytest.approx(_calibration()["pads.ea_force_at_reference_n"], rel=1e-9)
         # level (V / 2.5 kV)^2 up to the pad's 5 kV maximum
         np.testing.assert_array_equal(act.ctrlrange, [0.0, (5000.0 / 2500.0) ** 2])
 
@@ -195,7 +195,7 @@ def test_held_pad_holds_at_half_capacity(pad):
     data.ctrl[model.actuator(f"{pad}_adhesion").id] = 1.0
     _run(model, data, 0.2)
     normal = _pad_normal_forces(model, data)[pad]
-    f_ea = _calibration()["ea_force_at_reference_n"]
+    f_ea = _calibration()["pads.ea_force_at_reference_n"]
     assert normal > f_ea  # the adhesion presses the pad on top of its share of the weight
     mu = RobotDesign().substrates.acrylic_friction_coefficient
     body = model.body(pad).id
@@ -347,7 +347,7 @@ def test_adhesion_pulls_a_lifted_robot_back_across_the_contact_gap():
     _run(model, data, 0.05)
     assert abs(data.body("frame").xpos[2]) < 2e-5
     normal = _pad_normal_forces(model, data)
-    f_ea = _calibration()["ea_force_at_reference_n"]
+    f_ea = _calibration()["pads.ea_force_at_reference_n"]
     for pad in PADS:
         assert normal[pad] == pytest.approx(f_ea, rel=0.02)
 

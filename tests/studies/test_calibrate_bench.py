@@ -33,18 +33,27 @@ def test_paper_table_reproduces_the_stored_calibration():
     assert fresh["data"] == record["data"] and fresh["assumptions"] == record["assumptions"]
     assert fresh["fitted"].keys() == record["fitted"].keys()
     stored = record["fitted"]
-    for key, path in calibration_record.FITTED_FIELDS.items():
-        assert design.get(path) == pytest.approx(stored[key], rel=1e-9), path
-    assert [f.path for f in report.fitted] == list(calibration_record.FITTED_FIELDS.values())
+    for path in calibration.FITTED_PATHS:
+        assert design.get(path) == pytest.approx(stored[path], rel=1e-9), path
+    assert [f.path for f in report.fitted] == list(calibration.FITTED_PATHS)
     assert report.left_at_base == {"substrates.acrylic_friction_coefficient": 0.4}
     assert any("acrylic (friction kept at its prior 0.4)" in note for note in report.notes)
-    # Every row meets its datum (the crawl speed to 1e-3: Brent's method stops within 10 us of
-    # the release time); each fit names the paper datum it consumed.
+    # Every row meets its datum (the crawl speed to 1e-3: the release fit stops within
+    # calibration.RELEASE_XTOL_S, 50 us); each fit names the paper datum it consumed.
     assert all(abs(r.residual) < (1e-3 if r.row.test == "crawl_speed" else 1e-6) for r in report.rows)
     for fit, row in zip(report.fitted, [0, 1, 2, 3, 4, 5], strict=True):
         assert fit.rows == (row,) and fit.note.endswith(f"; fitted to {PAPER_BENCH[row].source}")
     # Nothing but the fitted fields moved.
-    assert set(design.changes_from(RobotDesign())) == set(calibration_record.FITTED_FIELDS.values())
+    assert set(design.changes_from(RobotDesign())) == set(calibration.FITTED_PATHS)
+
+
+def test_the_fits_table_is_the_paper_bench_in_order():
+    # One table (calibration.FITS) names each fit's test, field and paper datum; the paper's
+    # bench table and its calibration keys are the same six, in the same order.
+    assert [f.test for f in calibration.FITS] == [r.test for r in PAPER_BENCH]
+    assert [f.datum for f in calibration.FITS] == list(calibration.DATA)
+    assert set(calibration.FITTED_PATHS) <= set(calibration.fittable_fields())
+    assert calibration_record.calibrated_changes().keys() == set(calibration.FITTED_PATHS)
 
 
 def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys):
@@ -79,7 +88,7 @@ def test_drag_curve_from_the_independent_elastica_recovers_e_w3(tmp_path, capsys
     assert e_w3 == pytest.approx(true_e_w3, rel=0.01)
     (fit,) = report["fitted"]
     assert fit["path"] == "mechanism.kerf_loss_m" and fit["test"] == "mechanism_drag"
-    assert "identifies E w^3; w fitted at E = 2e+09 Pa" in fit["note"]
+    assert "identifies E w^3: w at E = 2e+09 Pa" in fit["note"]
     assert fit["note"].endswith("fitted to drag.csv rows 1-15")
     assert fit["rms_residual"] < 1e-3
     assert set(report["left_at_base"]) == set(calibration.fittable_fields()) - {"mechanism.kerf_loss_m"}

@@ -50,11 +50,14 @@ def test_pad_fit_splits_the_product_by_the_acrylic_prior():
 def test_calibrated_parameters_are_physical(record):
     fitted = record["fitted"]
     # Effective width between the shuttle (8 mm) and the frame (50 mm).
-    assert 8e-3 < fitted["electrode_width_m"] < 50e-3
+    assert 8e-3 < fitted["actuator.electrode_width_m"] < 50e-3
     # The links lose width to the cut: the paper's mechanism is weaker than its model. The loss
     # lies between a CO2 laser's kerf (about 0.2 mm) and that plus its tolerance (0.13 mm) and a bit.
-    assert 0.2e-3 < fitted["kerf_loss_m"] < 0.4e-3
-    assert math.isfinite(fitted["shear_modulus_a_pa"]) and 5e3 < fitted["shear_modulus_a_pa"] < 100e3
+    assert 0.2e-3 < fitted["mechanism.kerf_loss_m"] < 0.4e-3
+    assert (
+        math.isfinite(fitted["membrane.shear_modulus_a_pa"])
+        and 5e3 < fitted["membrane.shear_modulus_a_pa"] < 100e3
+    )
 
 
 # That the stored file is what the code fits now is tested with the fit of the paper's table,

@@ -27,11 +27,11 @@ def test_the_sample_is_reproducible_under_a_seed_and_inside_the_ranges():
 
 
 def test_every_prior_is_a_design_field_the_calibration_leaves_alone():
-    from bistable_robot.model.calibration_record import FITTED_FIELDS
+    from bistable_robot.studies.calibration import FITTED_PATHS
 
     base = RobotDesign()
     for prior in PRIORS:
-        assert prior.path not in FITTED_FIELDS.values(), prior.path
+        assert prior.path not in FITTED_PATHS, prior.path
         assert prior.low < prior.high and prior.source
         base.replace({prior.path: prior.low})  # a valid value of the field
         assert prior.low <= base.get(prior.path) <= prior.high, prior.path  # the default is inside
