@@ -12,18 +12,28 @@ points already in the CSVs) on the calibrated robot:
   on the 10 g payload climb at 0.5 Hz: speed, or the fall.
 
 A drawn width the design refuses (at or below the kerf loss) is listed with the refusal. Writes
-``docs/designer/*.csv`` and ``*.png`` (the sweeps' own) and ``docs/designer.md`` (the tables,
-every number from the CSVs). A fall is a result here (it is what a too small pad does); a point
+the sweeps' CSVs ``docs/designer/link_width.csv`` and ``pad_diameter.csv``, a figure of each
+against its dimension (``speed_vs_link_width.png``, ``climb_vs_pad_diameter.png``, each with the
+CSV of the numbers it plots beside it) and ``docs/designer.md`` (the tables, every number from the
+sweeps). A fall is a result here (it is what a too small pad does); a point
 whose simulation failed (an ``error`` row) makes the script exit 1.
 """
 
 import argparse
+import csv
+import io
 import sys
 from pathlib import Path
 
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
 from bistable_robot.model.design import calibrated_design
 from bistable_robot.model.scenes import run_inputs
-from bistable_robot.studies.sweep import run_sweep
+from bistable_robot.studies.sweep import sweep
+from bistable_robot.util.atomic import atomic_write
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 OUT = DOCS / "designer"
@@ -83,6 +93,61 @@ def _pad_table(rows: list[dict]) -> list[str]:
     return lines
 
 
+def _figure(path: Path, xlabel: str, ylabel: str, points: list[dict], title: str) -> None:
+    """Speed (mm/s) against a designer's dimension (mm): filled where the gait worked
+    (``ok``), open where it did not (the shuttle did not switch, or the robot slid back), a
+    cross on the axis where the robot fell or the design was refused; the plotted numbers go
+    to the CSV beside the picture."""
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    speed = [p for p in points if p["speed_mm_s"] is not None]
+    ax.plot([p["x_mm"] for p in speed], [p["speed_mm_s"] for p in speed], color="tab:blue", lw=1)
+    for ok, face, label in (
+        (True, "tab:blue", points[0]["ok_label"]),
+        (False, "white", points[0]["bad_label"]),
+    ):
+        shown = [p for p in speed if p["ok"] is ok]
+        ax.scatter([p["x_mm"] for p in shown], [p["speed_mm_s"] for p in shown], s=36, zorder=3,
+                   facecolors=face, edgecolors="tab:blue", label=label)  # fmt: skip
+    lost = [p for p in points if p["speed_mm_s"] is None]
+    if lost:
+        ax.scatter([p["x_mm"] for p in lost], [0.0] * len(lost), marker="x", color="tab:red", zorder=3,
+                   label=", ".join(sorted({p["outcome"] for p in lost})))  # fmt: skip
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=["x_mm", "speed_mm_s", "ok", "outcome"], extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(points)
+    atomic_write(path.with_suffix(".csv"), out.getvalue())
+
+
+def _width_points(rows: list[dict], refused: dict) -> list[dict]:
+    labels = {"ok_label": "switched every cycle", "bad_label": "did not switch"}
+    points = [
+        {"x_mm": w * 1e3, "speed_mm_s": None, "ok": False, "outcome": "refused", **labels} for w in refused
+    ]
+    for r in rows:
+        points.append({"x_mm": r["mechanism.link_width_m"] * 1e3, "speed_mm_s": r["speed_mm_s"],
+                       "ok": bool(r["switched"]), "outcome": "switched" if r["switched"] else "no switch",
+                       **labels})  # fmt: skip
+    return sorted(points, key=lambda p: p["x_mm"])
+
+
+def _pad_points(rows: list[dict]) -> list[dict]:
+    labels = {"ok_label": "climbed", "bad_label": "slid back"}
+    return [
+        {"x_mm": r["pads.diameter_m"] * 1e3, "speed_mm_s": None if r["fell"] else r["speed_mm_s"],
+         "ok": not r["fell"] and not r["slid_back"],
+         "outcome": "fell" if r["fell"] else ("slid back" if r["slid_back"] else "climbed"), **labels}
+        for r in rows
+    ]  # fmt: skip
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, help="worker processes (default: one per core)")
@@ -90,19 +155,34 @@ def main() -> int:
     OUT.mkdir(parents=True, exist_ok=True)
     name = "mechanism.link_width_m"
     widths, refused = _accepted(WIDTH_SCENE, WIDTH_HZ, name, WIDTHS_M)
-    width_rows = run_sweep(
-        WIDTH_SCENE, [WIDTH_HZ], {name: widths}, output=OUT / "link_width.csv", workers=args.workers
-    )
-    pad_rows = run_sweep(
+    # The sweeps' CSVs start afresh: a row of a value this script no longer sweeps would stay in
+    # them; their figures are this script's, against the dimension (not against frequency).
+    for stale in ("link_width", "pad_diameter"):
+        for suffix in (".csv", ".png"):
+            (OUT / f"{stale}{suffix}").unlink(missing_ok=True)
+    width_rows = sweep(
+        WIDTH_SCENE, [WIDTH_HZ], {name: widths}, output=OUT / "link_width.csv", workers=args.workers,
+        plot=False,
+    ).rows  # fmt: skip
+    pad_rows = sweep(
         PAD_SCENE, [PAD_HZ], {"pads.diameter_m": DIAMETERS_M}, output=OUT / "pad_diameter.csv",
-        workers=args.workers,
-    )  # fmt: skip
+        workers=args.workers, plot=False,
+    ).rows  # fmt: skip
     design = calibrated_design()
+    width_title = f"{WIDTH_SCENE}: speed against the drawn link width"
+    _figure(OUT / "speed_vs_link_width.png", "drawn link width (mm)", f"crawl speed at {WIDTH_HZ:g} Hz (mm/s)",
+            _width_points(width_rows, refused), width_title)  # fmt: skip
+    pad_title = f"{PAD_SCENE} (10 g): climb against the pad diameter"
+    _figure(OUT / "climb_vs_pad_diameter.png", "pad diameter (mm)", f"climb speed at {PAD_HZ:g} Hz (mm/s)",
+            _pad_points(pad_rows), pad_title)  # fmt: skip
     text = [
         "# A designer's dimensions: drawn link width and pad size",
         "",
         "Generated by `scripts/designer_response.py` from `docs/designer/link_width.csv` and",
-        "`docs/designer/pad_diameter.csv` (the library's sweeps; their figures are next to them).",
+        "`docs/designer/pad_diameter.csv` (the library's sweeps).",
+        "",
+        "![Speed against the drawn link width](designer/speed_vs_link_width.png)",
+        "![Climb against the pad diameter](designer/climb_vs_pad_diameter.png)",
         "",
         f"**Drawn link width**, {WIDTH_SCENE} at {WIDTH_HZ:g} Hz. The links bend with the drawn",
         f"width less the calibrated kerf loss, {design.mechanism.kerf_loss_m * 1e3:.3f} mm (fitted to",
