@@ -170,7 +170,8 @@ def main() -> int:
     ).rows  # fmt: skip
     design = calibrated_design()
     width_title = f"{WIDTH_SCENE}: speed against the drawn link width"
-    _figure(OUT / "speed_vs_link_width.png", "drawn link width (mm)", f"crawl speed at {WIDTH_HZ:g} Hz (mm/s)",
+    width_axis = f"crawl speed at {WIDTH_HZ:g} Hz (mm/s)"
+    _figure(OUT / "speed_vs_link_width.png", "drawn link width (mm)", width_axis,
             _width_points(width_rows, refused), width_title)  # fmt: skip
     pad_title = f"{PAD_SCENE} (10 g): climb against the pad diameter"
     _figure(OUT / "climb_vs_pad_diameter.png", "pad diameter (mm)", f"climb speed at {PAD_HZ:g} Hz (mm/s)",
