@@ -38,7 +38,8 @@ def _add_calibrate(subparsers) -> None:
         "calibrate",
         help="fit the design to your own bench measurements (a CSV) and write the fitted design",
         description="Fits what the bench rows identify (electrode width, network-A modulus, pad EA force "
-        "and friction, link width; see docs/calibration.md) and leaves every other field at the base "
+        "and friction, the links' kerf loss, the pads' release time; see docs/calibration.md) and leaves "
+        "every other field at the base "
         "design; writes the fitted design as TOML and prints the report.",
     )
     calibrate.add_argument(
