@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from importlib import resources
 
 from bistable_robot.model.design import RobotDesign, calibrated_design
-from bistable_robot.physics.gait import Gait
+from bistable_robot.physics.gait import PAPER_ACTUATOR_VOLTAGE_V, Gait
 from bistable_robot.util.checks import require_in_range, unknown_name_error
 
 
@@ -114,6 +114,9 @@ COARSE_TIMESTEP_S = 5e-4
 What sets the crawl scenes' fine 0.1 ms step is the pad-substrate contact while one pad releases
 and another engages; between those hand-overs the robot sits on settled pads and 0.5 ms is
 converged (``docs/accuracy.md``, ``scripts/accuracy_study.py``)."""
+COARSE_MAX_ACTUATOR_VOLTAGE_V = PAPER_ACTUATOR_VOLTAGE_V
+"""The highest gait actuator voltage (V) at which runs take the default coarse step (the paper's
+4 kV, where the accuracy study measured it; :func:`step_plan`)."""
 FINE_WINDOW_S = 0.35
 """The least time (s) after a change of a commanded voltage that a run keeps the fine step, by
 default: the drive's rise (about 51 ms to 4 kV) and the snap are long over, and the calibrated
@@ -289,11 +292,11 @@ def run_inputs(
             changes[path] = value
     design = (calibrated_design() if design is None else design).replace(changes)
     settings = dataclasses.replace(SimSettings() if base_settings is None else base_settings, **settings)
-    plan = step_plan(scenario, settings, design)
-    dt = plan.fine_s
     if not gait:
-        return RunInputs(design, settings, None, plan, dict(overrides or {}))
+        return RunInputs(design, settings, None, step_plan(scenario, settings, design), dict(overrides or {}))
     run_gait = Gait(frequency_hz=frequency, **gait_fields)
+    plan = step_plan(scenario, settings, design, actuator_voltage_v=run_gait.actuator_voltage_v)
+    dt = plan.fine_s
     if run_gait.actuator_voltage_v > design.max_sector_voltage_v:
         raise ValueError(
             f"actuator_voltage_v={run_gait.actuator_voltage_v!r} V is above this design's "
@@ -368,9 +371,16 @@ class StepPlan:
         return self.fine_s * self.coarse_ratio if self.coarse_ratio > 1 else 0.0
 
 
-def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> StepPlan:
+def step_plan(
+    scenario: str, settings: SimSettings, design: RobotDesign, *, actuator_voltage_v: float | None = None
+) -> StepPlan:
     """The :class:`StepPlan` of ``settings`` in ``scenario`` for ``design`` (its pads' release
-    time sets the default window).
+    time sets the default window) under a gait's ``actuator_voltage_v`` (V; None: no gait).
+
+    The default coarse step holds where the accuracy study pinned it, up to the paper's 4 kV
+    (:data:`COARSE_MAX_ACTUATOR_VOLTAGE_V`); above it the shuttle slams into the links' stops
+    between the gait's edges, and 0.5 ms steps miss the speed (5 kV: -7 %) or leave the links'
+    table (6 kV), so such a run steps fine throughout unless ``coarse_timestep`` is given.
 
     Raises:
         ValueError: ``coarse_timestep`` is not a whole multiple of the fine step, or below it.
@@ -378,7 +388,8 @@ def step_plan(scenario: str, settings: SimSettings, design: RobotDesign) -> Step
     fine = settings.timestep or scene_timestep(scenario)
     coarse = settings.coarse_timestep
     if coarse is None:
-        coarse = COARSE_TIMESTEP_S if settings.timestep is None and scenario in SCENARIOS else 0.0
+        gentle = actuator_voltage_v is None or actuator_voltage_v <= COARSE_MAX_ACTUATOR_VOLTAGE_V
+        coarse = COARSE_TIMESTEP_S if settings.timestep is None and scenario in SCENARIOS and gentle else 0.0
     ratio = 1
     if coarse:
         ratio = round(coarse / fine)

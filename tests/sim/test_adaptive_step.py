@@ -35,6 +35,20 @@ def test_the_default_plan_on_a_crawl_scene_and_where_it_is_off():
     assert step_plan("horizontal-paper", SimSettings(), slow).window_s == pytest.approx(0.72)
 
 
+def test_above_the_papers_voltage_the_run_steps_fine_unless_asked():
+    # The coarse step was measured at the paper's 4 kV; above it the shuttle slams into the
+    # links' stops between edges (5 kV: -7 % at 0.5 ms, 6 kV: out of the links' table).
+    at_4kv = run_inputs("horizontal-paper", frequency=1.0).plan
+    above = run_inputs("horizontal-paper", frequency=1.0, overrides={"actuator_voltage_v": 5000.0}).plan
+    asked = run_inputs(
+        "horizontal-paper", frequency=1.0, overrides={"actuator_voltage_v": 5000.0, "coarse_timestep": 5e-4}
+    ).plan
+    assert at_4kv.coarse_s == COARSE_TIMESTEP_S and above.coarse_s == 0.0 and asked.coarse_s == 5e-4
+    # The 6 kV gait that left the links' table at the coarse step now runs, at the fine step.
+    s = simulate("horizontal-paper", frequency=1.0, cycles=2, actuator_voltage_v=6000.0).summary
+    assert s["coarse_timestep"] == 0.0 and not s["fell"] and s["speed_mm_s"] > 0.0
+
+
 @pytest.mark.parametrize(
     ("overrides", "message"),
     [
