@@ -37,7 +37,7 @@ def test_the_default_plan_on_a_crawl_scene_and_where_it_is_off():
 
 def test_above_the_papers_voltage_the_run_steps_fine_unless_asked():
     # The coarse step was measured at the paper's 4 kV; above it the shuttle slams into the
-    # links' stops between edges (5 kV: -7 % at 0.5 ms, 6 kV: out of the links' table).
+    # links' stops between edges (5 kV: several per cent off at 0.5 ms; 6 kV: out of the links' table).
     at_4kv = run_inputs("horizontal-paper", frequency=1.0).plan
     above = run_inputs("horizontal-paper", frequency=1.0, overrides={"actuator_voltage_v": 5000.0}).plan
     asked = run_inputs(
