@@ -379,8 +379,9 @@ def step_plan(
 
     The default coarse step holds where the accuracy study pinned it, up to the paper's 4 kV
     (:data:`COARSE_MAX_ACTUATOR_VOLTAGE_V`); above it the shuttle slams into the links' stops
-    between the gait's edges, and 0.5 ms steps miss the speed (by several per cent at 5 kV) or leave the links'
-    table (6 kV), so such a run steps fine throughout unless ``coarse_timestep`` is given.
+    between the gait's edges, and 0.5 ms steps miss the speed (by several per cent at 5 kV) or
+    leave the links' table (6 kV), so such a run steps fine throughout unless
+    ``coarse_timestep`` is given.
 
     Raises:
         ValueError: ``coarse_timestep`` is not a whole multiple of the fine step, or below it.
