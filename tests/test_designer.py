@@ -151,7 +151,7 @@ def test_a_design_field_outside_its_physical_range_is_refused(field, value, says
         (dict(test="actuator_force", voltage_v=4000.0, displacement_m=0.0, force_n=150.0),
          r"^column force_n: 150.0 .*did you mean 0.15 \(150 mN\)"),
         (dict(test="crawl_speed", frequency_hz=1.0, speed_m_s=3.0, substrate="paper"),
-         r"^column speed_m_s: 3.0 .*did you mean 0.003 \(3 mm/s\)\? \(of a crawl_speed row"),
+         r"^column speed_m_s: 3.0 .*did you mean 0.003 \(3 mm/s\)\? \(of a row of test crawl_speed"),
         (dict(test="bidea_stroke", bias_m=4.0, voltage_v=4000.0, displacement_m=4.35e-3),
          r"^column bias_m: 4.0 .*did you mean 0.004 \(4 mm\)"),
     ],
