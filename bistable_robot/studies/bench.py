@@ -257,7 +257,8 @@ class BenchRow:
                 require_in_range(column, value, low, high, low_inclusive=False)
             except ValueError as error:
                 text = str(error).removeprefix(f"{column}=").replace("allowed", "physical", 1)
-                raise ValueError(f"column {column}: {text} (of a row of test {self.test}, SI units)") from None
+                where = f"of a row of test {self.test}, SI units"
+                raise ValueError(f"column {column}: {text} ({where})") from None
 
     @property
     def measured(self) -> float:
