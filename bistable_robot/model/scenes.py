@@ -316,22 +316,24 @@ def run_inputs(
 def inputs_of_run(
     scenario: str,
     *,
-    frequency: float,
+    frequency: float | None = None,
     inputs: RunInputs | None = None,
     design: RobotDesign | None = None,
     settings: SimSettings | None = None,
     overrides: Mapping[str, object] | None = None,
+    gait: bool = True,
 ) -> RunInputs:
-    """A gait run's inputs: ``inputs`` as a caller built and checked them with
-    :func:`run_inputs` (the CLI does), taken as they are, with nothing beside them; else
-    :func:`run_inputs` of the rest. The one entry of ``simulate``, ``render_video`` and the viewer."""
+    """A run's inputs: ``inputs`` as a caller built and checked them with :func:`run_inputs`
+    (the CLI does), taken as they are, with nothing beside them; else :func:`run_inputs` of the
+    rest. The one entry of ``simulate``, ``render_video``, the viewer and the ``Simulator``
+    (``gait=False``: any inputs of ``scenario``, a gait's or a bench's)."""
     if inputs is None:
         return run_inputs(
-            scenario, frequency=frequency, design=design, settings=settings, overrides=overrides
+            scenario, frequency=frequency, design=design, settings=settings, overrides=overrides, gait=gait
         )
     if design is not None or settings is not None or overrides:
         raise ValueError("inputs= are a run's checked inputs: give no design, settings or overrides too")
-    if inputs.gait is None or inputs.gait.frequency_hz != frequency:
+    if gait and (inputs.gait is None or inputs.gait.frequency_hz != frequency):
         raise ValueError(f"inputs= were checked for another run than frequency={frequency!r} Hz with a gait")
     return inputs
 

@@ -57,7 +57,7 @@ from bistable_robot.model.scenes import (
     SCENARIOS,
     RunInputs,
     SimSettings,
-    run_inputs,
+    inputs_of_run,
     unknown_name,
 )
 from bistable_robot.models import MODELS_DIR
@@ -192,10 +192,9 @@ class Simulator:
         inputs: RunInputs | None = None,
         **overrides,
     ):
-        if inputs is None:
-            inputs = run_inputs(scenario, design=design, settings=settings, overrides=overrides, gait=False)
-        elif design is not None or settings is not None or overrides:
-            raise ValueError("inputs= are a run's checked inputs: give no design, settings or overrides too")
+        inputs = inputs_of_run(
+            scenario, inputs=inputs, design=design, settings=settings, overrides=overrides, gait=False
+        )
         self.scenario, self.design, self.settings = scenario, inputs.design, inputs.settings
         self._membrane, self._links = require_bool("membrane", membrane), require_bool("links", links)
         if self._links and not self.design.assembly.axial_stretch:
