@@ -93,18 +93,15 @@ def _pad_table(rows: list[dict]) -> list[str]:
     return lines
 
 
-def _figure(path: Path, xlabel: str, ylabel: str, points: list[dict], title: str) -> None:
+def _figure(path: Path, xlabel: str, ylabel: str, points: list[dict], title: str, legend: tuple) -> None:
     """Speed (mm/s) against a designer's dimension (mm): filled where the gait worked
     (``ok``), open where it did not (the shuttle did not switch, or the robot slid back), a
-    cross on the axis where the robot fell or the design was refused; the plotted numbers go
-    to the CSV beside the picture."""
+    cross on the axis where the robot fell or the design was refused; ``legend``: the names of
+    the filled and the open points. The plotted numbers go to the CSV beside the picture."""
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
     speed = [p for p in points if p["speed_mm_s"] is not None]
     ax.plot([p["x_mm"] for p in speed], [p["speed_mm_s"] for p in speed], color="tab:blue", lw=1)
-    for ok, face, label in (
-        (True, "tab:blue", points[0]["ok_label"]),
-        (False, "white", points[0]["bad_label"]),
-    ):
+    for ok, face, label in ((True, "tab:blue", legend[0]), (False, "white", legend[1])):
         shown = [p for p in speed if p["ok"] is ok]
         ax.scatter([p["x_mm"] for p in shown], [p["speed_mm_s"] for p in shown], s=36, zorder=3,
                    facecolors=face, edgecolors="tab:blue", label=label)  # fmt: skip
@@ -120,30 +117,26 @@ def _figure(path: Path, xlabel: str, ylabel: str, points: list[dict], title: str
     fig.savefig(path, dpi=120)
     plt.close(fig)
     out = io.StringIO()
-    writer = csv.DictWriter(out, fieldnames=["x_mm", "speed_mm_s", "ok", "outcome"], extrasaction="ignore")
+    writer = csv.DictWriter(out, fieldnames=["x_mm", "speed_mm_s", "ok", "outcome"])
     writer.writeheader()
     writer.writerows(points)
     atomic_write(path.with_suffix(".csv"), out.getvalue())
 
 
 def _width_points(rows: list[dict], refused: dict) -> list[dict]:
-    labels = {"ok_label": "switched every cycle", "bad_label": "did not switch"}
-    points = [
-        {"x_mm": w * 1e3, "speed_mm_s": None, "ok": False, "outcome": "refused", **labels} for w in refused
-    ]
+    points = [{"x_mm": w * 1e3, "speed_mm_s": None, "ok": False, "outcome": "refused"} for w in refused]
     for r in rows:
+        outcome = "switched" if r["switched"] else "no switch"
         points.append({"x_mm": r["mechanism.link_width_m"] * 1e3, "speed_mm_s": r["speed_mm_s"],
-                       "ok": bool(r["switched"]), "outcome": "switched" if r["switched"] else "no switch",
-                       **labels})  # fmt: skip
+                       "ok": bool(r["switched"]), "outcome": outcome})  # fmt: skip
     return sorted(points, key=lambda p: p["x_mm"])
 
 
 def _pad_points(rows: list[dict]) -> list[dict]:
-    labels = {"ok_label": "climbed", "bad_label": "slid back"}
     return [
         {"x_mm": r["pads.diameter_m"] * 1e3, "speed_mm_s": None if r["fell"] else r["speed_mm_s"],
          "ok": not r["fell"] and not r["slid_back"],
-         "outcome": "fell" if r["fell"] else ("slid back" if r["slid_back"] else "climbed"), **labels}
+         "outcome": "fell" if r["fell"] else ("slid back" if r["slid_back"] else "climbed")}
         for r in rows
     ]  # fmt: skip
 
@@ -172,10 +165,11 @@ def main() -> int:
     width_title = f"{WIDTH_SCENE}: speed against the drawn link width"
     width_axis = f"crawl speed at {WIDTH_HZ:g} Hz (mm/s)"
     _figure(OUT / "speed_vs_link_width.png", "drawn link width (mm)", width_axis,
-            _width_points(width_rows, refused), width_title)  # fmt: skip
+            _width_points(width_rows, refused), width_title,
+            ("switched every cycle", "did not switch"))  # fmt: skip
     pad_title = f"{PAD_SCENE} (10 g): climb against the pad diameter"
     _figure(OUT / "climb_vs_pad_diameter.png", "pad diameter (mm)", f"climb speed at {PAD_HZ:g} Hz (mm/s)",
-            _pad_points(pad_rows), pad_title)  # fmt: skip
+            _pad_points(pad_rows), pad_title, ("climbed", "slid back"))  # fmt: skip
     text = [
         "# A designer's dimensions: drawn link width and pad size",
         "",
