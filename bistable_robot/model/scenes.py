@@ -151,8 +151,9 @@ class SimSettings:
             voltage, and no coarse step crosses an edge, a sample or a cycle's end. A whole
             multiple of the fine step, in (0, 0.01]. 0: every step fine (the fixed-step run, bit
             for bit). None (the default): :data:`COARSE_TIMESTEP_S` on the crawl scenes at
-            their own timestep; with ``timestep`` set, or on a bench, 0 (a timestep asked for
-            is the step taken).
+            their own timestep under a gait of at most :data:`COARSE_MAX_ACTUATOR_VOLTAGE_V`;
+            with ``timestep`` set (a timestep asked for is the step taken), on a bench, or above
+            that voltage, 0 (:func:`step_plan`).
         fine_window_s: Time (s) after a change of a commanded voltage that the fine step is
             kept, > 0. None (the default): :data:`FINE_WINDOW_S`, or
             :data:`FINE_WINDOW_RELEASE_TIMES` of the pads' release time where that is longer.
