@@ -47,6 +47,27 @@ def simulate(scenario: str, **kwargs):
     return _simulate(scenario, **kwargs)
 
 
+def optimize(scenario: str, *, video: bool = True, **kwargs):
+    """A design study: :func:`bistable_robot.studies.optimize.optimize` (every argument but
+    ``video``), then, with ``video`` and a feasible trial, a short video of the optimum,
+    ``best.mp4`` beside its ``best.toml`` (two gait cycles, at least 2 s; added to ``paths``)."""
+    import dataclasses
+
+    from bistable_robot.studies.optimize import optimize as _optimize
+
+    result = _optimize(scenario, **kwargs)
+    best = result.best_run()
+    if not video or best is None:
+        return result
+    from bistable_robot.show.render import render_video
+
+    frequency, design, overrides = best
+    output = result.paths["best"].parent / "best.mp4"
+    render_video(scenario, frequency=frequency, seconds=max(2.0, 2.0 / frequency), output=output, width=480,
+                 height=360, plain=True, progress=False, design=design, **overrides)  # fmt: skip
+    return dataclasses.replace(result, paths={**result.paths, "video": output})
+
+
 # Gymnasium 1.x discovers no entry points: the BistableRobot/ ids exist once the package is imported.
 _register_envs()
 
@@ -60,5 +81,6 @@ __all__ = [
     "calibrated_design",
     "load_design",
     "mechanism_force",
+    "optimize",
     "simulate",
 ]

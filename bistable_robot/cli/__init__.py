@@ -4,8 +4,9 @@ Every subcommand has ``--help``. Bad input prints one line (the ValueError's mes
 names the parameter, its value and what is allowed, or the OS error of an output path that
 cannot be written) and exits 2; output paths are checked before any work. A problem with no
 equilibrium or a diverging simulation prints one line and exits 3, as do ``sweep`` and
-``validate`` after writing everything when a point or a row failed (unless
-``--allow-failures``). Ctrl-C prints one line and exits 130. No tracebacks.
+``validate`` after writing everything when a point or a row failed, and ``optimize`` when no
+trial is feasible or a trial failed (unless ``--allow-failures``). Ctrl-C prints one line and
+exits 130. No tracebacks.
 
 Every flag that takes a physical quantity names its unit in its metavar and help (``--bias MM``,
 ``--voltage KV``, ``--frequency HZ``, ``--timestep SECONDS``): a bare number is in that unit, and
@@ -22,7 +23,8 @@ code (:func:`main`). The commands live in one module per group, each with ``add_
 - :mod:`~bistable_robot.cli.validate`: ``validate`` (the paper's claims, cross-validation, intervals);
 - :mod:`~bistable_robot.cli.designs`: ``design``, ``calibrate`` (a design as TOML);
 - :mod:`~bistable_robot.cli.render`: ``render`` (a run to a video);
-- :mod:`~bistable_robot.cli.sweep`: ``sweep`` (speed over frequency and parameters).
+- :mod:`~bistable_robot.cli.sweep`: ``sweep`` (speed over frequency and parameters);
+- :mod:`~bistable_robot.cli.optimize`: ``optimize`` (a design study under the physics' checks).
 
 What they share: :mod:`~bistable_robot.cli._options` (the exit codes, ``--design`` and ``--set``, a
 run's options, the step and callback options) and :mod:`~bistable_robot.cli._types` (the argparse
@@ -36,7 +38,7 @@ import argparse
 import sys
 import warnings
 
-from bistable_robot.cli import designs, devices, render, runs, sweep, validate
+from bistable_robot.cli import designs, devices, optimize, render, runs, sweep, validate
 from bistable_robot.cli._options import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED
 from bistable_robot.cli.render import add_parser as add_render_command
 from bistable_robot.cli.sweep import _param_values as _param_values  # for tests/studies/test_sweep.py
@@ -54,7 +56,7 @@ __all__ = [
     "main",
 ]
 
-COMMANDS = (devices, runs, validate, designs, render, sweep)
+COMMANDS = (devices, runs, validate, designs, render, sweep, optimize)
 """The modules of the commands, in the order ``--help`` lists their subcommands."""
 
 
@@ -92,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.run not in (render.run, runs.run_view):
+    renders = args.run in (render.run, runs.run_view) or (args.run is optimize.run and not args.no_video)
+    if not renders:
         gl_backend.will_not_render()  # import mujoco then skips PyOpenGL: 0.3 s of start-up
     warnings.showwarning = _one_line_warning
     try:

@@ -1,5 +1,6 @@
 """The commands that write a robot design as TOML: ``design`` (the calibrated design, or
-``--design``, with ``--set`` changes) and ``calibrate`` (a design fitted to bench measurements).
+``--design``, with ``--set`` changes; ``--cut`` its laser-cutter file, :mod:`bistable_robot.show.cut`)
+and ``calibrate`` (a design fitted to bench measurements).
 
 :func:`add_parser` adds the two; their handlers are :func:`run_design` and :func:`run_calibrate`.
 """
@@ -26,8 +27,17 @@ def _add_design(subparsers) -> None:
         "calibrated design, or --design FILE.toml, with --set changes. Read back by --design on "
         "crawl, sweep, render and calibrate (a file read back gives a bit-identical run).",
     )
-    design.add_argument("--show", action="store_true", help="print the TOML (the default without -o)")
+    design.add_argument(
+        "--show", action="store_true", help="print the TOML (the default without -o or --cut)"
+    )
     design.add_argument("-o", "--output", metavar="FILE.toml", help="write the TOML to this file")
+    design.add_argument(
+        "--cut",
+        metavar="FILE.dxf|FILE.svg",
+        help="write the laser-cutter file of the design's PETG part, in mm, DXF or SVG by the suffix: "
+        "the outline and the windows on layer CUT, the pads' places on PADS (a reference, not a cut); "
+        "the design's digest in the header",
+    )
     _add_design_arguments(design, design_only=True)
     design.set_defaults(run=run_design)
 
@@ -57,17 +67,33 @@ def _add_calibrate(subparsers) -> None:
 
 
 def run_design(args) -> int:
-    """The handler of ``design``: the design as TOML, printed or written."""
+    """The handler of ``design``: the design as TOML, printed or written, and its laser cut."""
+    import sys
+
     from bistable_robot.model.design import calibrated_design
     from bistable_robot.util.atomic import atomic_write, check_writable
 
     if args.output:
         check_writable(args.output, "-o")
-    text = (_run_design(args) or calibrated_design()).to_toml()
+    if args.cut:
+        from bistable_robot.show.cut import check_cut_path, write_cut
+
+        check_cut_path(args.cut, "--cut")
+    design = _run_design(args) or calibrated_design()
+    text = design.to_toml()
+    # The cut first: a design that cannot be cut is refused before the TOML is written.
+    counts = write_cut(design, args.cut, what="--cut") if args.cut else None
     if args.output:
         atomic_write(args.output, text)
-    if args.show or not args.output:
+    printed = args.show or not (args.output or args.cut)
+    if printed:
         print(text, end="")
+    if counts is not None:
+        line = (
+            f"wrote {args.cut}: the laser cut of design {design.digest[:12]} in mm, {counts['CUT']} closed "
+            f"contours on CUT (outline and windows), {counts['PADS']} pad places on PADS"
+        )
+        print(line, file=sys.stderr if printed else sys.stdout)  # stdout stays TOML when it is printed
     return 0
 
 

@@ -221,6 +221,41 @@ class Scene:
 
 
 @dataclass(frozen=True)
+class Limits:
+    """What a robot to be cut must stay within: the design optimiser's constraints
+    (``bistable_robot.studies.optimize``). They change no simulated run.
+
+    Attributes:
+        petg_yield_strain: Edge strain (-) at which a PETG link yields: the yield stress over
+            the tensile modulus of the same datasheet. A link bent past it keeps a set and
+            loses its bi-stability.
+        min_link_width_m: Narrowest link (m, as drawn) the cutter makes: its kerf limit.
+        cut_tolerance_m: How far (m) a cut link's width may land from its drawn width, either
+            way: the span of a robust optimum and of the report's cut sensitivity.
+    """
+
+    petg_yield_strain: float = field(
+        default=0.024,
+        metadata=source(
+            "NUDEC PETg sheet datasheet: tensile strength at yield 53 MPa over its 2200 MPa tensile "
+            "modulus (ISO 527)"
+        ),
+    )
+    min_link_width_m: float = field(
+        default=0.2e-3, metadata=source("a CO2 laser's kerf in 1 mm PETG, about 0.2 mm: no narrower link")
+    )
+    cut_tolerance_m: float = field(
+        default=0.05e-3,
+        metadata=source("modelling choice: +-0.05 mm, inside the kerf's +-0.13 mm spread between cuts"),
+    )
+
+    def __post_init__(self):
+        require_in_range("petg_yield_strain", self.petg_yield_strain, 0.0, 0.2, low_inclusive=False)
+        require_in_range("min_link_width_m", self.min_link_width_m, 0.0, 5e-3)
+        require_in_range("cut_tolerance_m", self.cut_tolerance_m, 0.0, 1e-3)
+
+
+@dataclass(frozen=True)
 class RobotDesign:
     """Every physical parameter of the robot and its scenes (see the module docstring).
 
@@ -235,6 +270,8 @@ class RobotDesign:
         substrates: Friction coefficient and pad release time per substrate.
         bodies: Masses of the robot, its shuttle (the frame gets the rest).
         scene: Payload and gap height.
+        limits: What a robot to be cut must stay within (yield strain, the cutter's narrowest
+            link, its tolerance): the optimiser's constraints, no run's physics.
     """
 
     mechanism: MechanismParams = field(default_factory=lambda: MechanismParams(bias_m=4e-3))
@@ -246,6 +283,7 @@ class RobotDesign:
     substrates: Substrates = field(default_factory=Substrates)
     bodies: Bodies = field(default_factory=Bodies)
     scene: Scene = field(default_factory=Scene)
+    limits: Limits = field(default_factory=Limits)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):

@@ -126,6 +126,17 @@ class LinkSolution:
         """Bending moment ``EI theta'(L)`` at the guided end (Eq. 7), ``EI/L``."""
         return 2.0 * self.k * math.sqrt(self.alpha) * math.cos(self.phi2)
 
+    @property
+    def largest_moment(self) -> float:
+        """Largest ``|EI theta'|`` along the link, ``EI/L``: ``2 k sqrt(alpha) max |cos phi|``
+        over the amplitude's interval ``[phi1, phi2]`` (Eq. 7 at every arc length, since
+        ``phi`` runs monotonically from one end to the other). Where the interval holds a
+        multiple of pi (an interior curvature peak) that is ``2 k sqrt(alpha)``; else the
+        larger end moment."""
+        peak = math.floor(self.phi2 / math.pi) * math.pi >= self.phi1
+        cosine = 1.0 if peak else max(abs(math.cos(self.phi1)), abs(math.cos(self.phi2)))
+        return 2.0 * self.k * math.sqrt(self.alpha) * cosine
+
 
 @dataclass(frozen=True)
 class LinkState:

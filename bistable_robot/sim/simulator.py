@@ -55,6 +55,8 @@ import functools
 import math
 import warnings
 from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -69,7 +71,6 @@ from bistable_robot.model.scenes import (
     scene_substrate,
     unknown_name,
 )
-from bistable_robot.models import MODELS_DIR
 from bistable_robot.physics import dea
 from bistable_robot.physics.dea_kernel import ScalarDEA
 from bistable_robot.physics.gait import PAPER_ACTUATOR_VOLTAGE_V, Gait, Voltages
@@ -77,6 +78,10 @@ from bistable_robot.sim import compiled, mjcb
 from bistable_robot.sim.model_builder import LAW_NUMERIC, PADS, SECTOR_VOLTAGE_STATES, build_model
 from bistable_robot.util.checks import require_bool
 from bistable_robot.util.errors import SimulationError
+
+# The installed models folder. Named by string: bistable_robot.models is a folder beside the
+# package (installed into it), which the import rule's graph cannot see as one of its modules.
+MODELS_DIR = Path(str(resources.files("bistable_robot.models"))).resolve()
 
 ACTUATOR_REFERENCE_V = PAPER_ACTUATOR_VOLTAGE_V
 """Sector voltage (V) at shuttle (or ``sector_i``) control 1."""

@@ -13,13 +13,13 @@ Every number in SI units (m, N, V) unless a key or a column says mm or mN.
 
 from __future__ import annotations
 
-from bistable_robot import __version__
 from bistable_robot.model.design import calibrated_design
 from bistable_robot.physics import bidea, dea
 from bistable_robot.studies.fig6c_readings import fig6c_readings
 from bistable_robot.studies.paper import number
 from bistable_robot.studies.paper_bideas import ACTUATOR_VOLTAGE_V, BIASES_M, calibrated_bidea
 from bistable_robot.util.errors import NoEquilibriumError
+from bistable_robot.util.provenance import package_version
 
 STROKE_CURVE_VOLTAGES_V = (1000.0, 2000.0, 3000.0, 3500.0, 4000.0)
 """Step voltages (V) of the stroke-voltage curves of :func:`bidea_predictions` (Fig. 6a)."""
@@ -191,7 +191,7 @@ def bidea_predictions(sensitivities: dict | None = None, readings: bool = True) 
         for key, quantity, unit, value in rows
     ]
     return {
-        "package_version": __version__,
+        "package_version": package_version(),
         "settings": {"membrane": "relaxed quasi-static", "step": "Sector II, from rest"},
         "table": table,
         "idea": idea,

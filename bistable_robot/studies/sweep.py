@@ -163,9 +163,9 @@ def run_point(scenario: str, point: SweepPoint) -> dict:
     same numbers either way). A :class:`~bistable_robot.util.errors.SimulationError` becomes the
     row's ``error`` (one line); anything else propagates.
     """
-    from bistable_robot import __version__
     from bistable_robot.sim.rollout import simulate
     from bistable_robot.util.errors import SimulationError
+    from bistable_robot.util.provenance import package_version
 
     started = time.perf_counter()
     frequency_hz, params, cycles = point.frequency_hz, point.params, point.cycles
@@ -179,7 +179,7 @@ def run_point(scenario: str, point: SweepPoint) -> dict:
     else:
         # A swept timestep or integrator keeps its own column, as requested (the key of the point).
         row |= {key: summary[key] for key in _SUMMARY_KEYS if key in summary and key not in params}
-    row |= {"version": __version__, "wall_s": time.perf_counter() - started}
+    row |= {"version": package_version(), "wall_s": time.perf_counter() - started}
     return row
 
 

@@ -125,16 +125,15 @@ def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int | str, des
     version, the code's digest (:func:`~bistable_robot.util.provenance.package_digest`) and the base
     design's digest, which holds the calibration). A row is reused only if its ``run_key`` is
     the point's."""
-    from bistable_robot import __version__
     from bistable_robot.model.design import calibrated_design
-    from bistable_robot.util.provenance import package_digest
+    from bistable_robot.util.provenance import package_digest, package_version
 
     inputs = {
         "scenario": scenario,
         "frequency_hz": _norm(frequency_hz),
         "params": {name: _norm(value) for name, value in params.items()},
         "cycles": cycles if cycles == "auto" else int(cycles),
-        "version": __version__,
+        "version": package_version(),
         "code_sha256": package_digest(),
         "design_sha256": (calibrated_design() if design is None else design).digest,
     }

@@ -18,6 +18,14 @@ RESULT_LAYERS = ("physics", "model", "sim", "studies")
 ``util``, ``show`` and the CLI, are left out, so that editing them keeps the stored cases)."""
 
 
+def package_version() -> str:
+    """The installed package's version (``bistable_robot.__version__``), for the layers below the
+    package root, which do not import it."""
+    from importlib.metadata import version
+
+    return version("bistable-robot")
+
+
 @functools.lru_cache(maxsize=1)
 def package_digest() -> str:
     """sha256 of every source file of :data:`RESULT_LAYERS` (``*.py`` and ``law.c``, the

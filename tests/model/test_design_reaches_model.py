@@ -1,5 +1,6 @@
 """Every design field reaches the compiled model or the actuator law: changing it changes the
-model's arrays or a short run, and nothing else is needed to make it count."""
+model's arrays or a short run, and nothing else is needed to make it count. The ``limits``
+group, the optimiser's constraints, changes neither."""
 
 import mujoco
 import numpy as np
@@ -86,6 +87,9 @@ def test_changing_a_design_field_changes_the_model_or_the_run(path):
         return
     arrays2, trajectory2 = _run(scenario, changed)
     model_changed = [k for k in arrays if not np.array_equal(arrays[k], arrays2[k], equal_nan=True)]
+    if path.startswith("limits."):  # the optimiser's constraints (tests/studies/test_optimize.py): no run's
+        assert not model_changed and np.array_equal(trajectory, trajectory2), path
+        return
     assert model_changed or not np.array_equal(trajectory, trajectory2), path
 
 
