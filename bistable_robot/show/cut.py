@@ -37,6 +37,8 @@ side, their outer edges through the shuttle's corners: the centreline sits ``w /
 from the shuttle's edge (:mod:`bistable_robot.show.drawing` draws it ``w/2`` in; the cut meets the
 corner without a 5 um jog). Corners are sharp: the model clamps the links at the shuttle and the rail.
 
+A link drawn narrower than the cutter makes (``limits.min_link_width_m``) is refused.
+
 Rails. The design holds no rail width: :data:`RAIL_WIDTH_M` unless ``rail_width_m`` is given, checked
 as :class:`~bistable_robot.physics.frame.FrameParams` checks it. A design whose links do not reach the
 rails (``mechanism.link_span_m`` other than ``(F - s)/2``) cannot be cut and is refused.
@@ -86,6 +88,12 @@ def _dimensions(design: RobotDesign, rail_width_m: float) -> dict[str, float]:
         raise ValueError(
             f"mechanism.link_span_m={mech.link_span_m!r} m does not reach the rails: a cut needs it "
             f"equal to (actuator.frame_length_m - actuator.shuttle_length_m)/2 = {gap!r} m; set them together"
+        )
+    narrowest = design.limits.min_link_width_m
+    if mech.link_width_m < narrowest:
+        raise ValueError(
+            f"mechanism.link_width_m={mech.link_width_m!r} m is below the cutter's narrowest link, "
+            f"limits.min_link_width_m={narrowest!r} m: draw it wider, or set that limit for a finer cutter"
         )
     theta0 = mech.as_cut_angle_rad
     half_width = 0.5 * mech.link_width_m / math.cos(theta0)  # along x, across the leaning strip

@@ -22,8 +22,9 @@ inputs or other code is refused, never mixed. ``trials`` counts the trials that 
 
 Parallel: ``workers`` processes on the one storage, each with its own share of the trials and its
 own sampler seed (``seed + i``); the storage gives each trial a unique number, so the study holds
-the union of their trials. The same seed with one worker gives the same trials. Ctrl-C stops
-every worker; the trials they were running are marked failed ("interrupted") and do not count,
+the union of their trials. Several machines on one database server each run the same command: a
+worker stops once the study holds ``trials`` (:func:`_stop_at`). The same seed with one worker
+gives the same trials. Ctrl-C stops every worker; the trials they were running are marked failed ("interrupted") and do not count,
 so a rerun runs them again.
 """
 
@@ -227,8 +228,24 @@ def run_worker(spec: TrialSpec, url: str, name: str, sampler: str, seed: int | N
         made = make_sampler(sampler, seed, len(spec.objectives), total)
         study = open_study(spec, open_storage(url), name, made)
         study.optimize(
-            objective_of(spec, sampler), n_trials=trials, catch=(TrialFailed,), show_progress_bar=progress
+            objective_of(spec, sampler),
+            n_trials=trials,
+            catch=(TrialFailed,),
+            callbacks=[_stop_at(total)],
+            show_progress_bar=progress,
         )
+
+
+def _stop_at(total: int):
+    """An optuna callback: stop this worker once the study holds ``total`` trials, however many
+    processes or machines made them (one machine's workers split its share exactly; workers on
+    several machines, each given the same ``total``, stop together, within one trial each)."""
+
+    def stop(study, trial) -> None:
+        if counted(study) >= total:
+            study.stop()
+
+    return stop
 
 
 def _worker_main(*args) -> None:

@@ -4,7 +4,7 @@ the base design (the paper's robot by default).
 
 Everything is read back from the study's storage, so the outputs of a study interrupted, resumed
 or run by several workers are its whole record. The figures' numbers are in ``trials.csv`` and
-``importances.json`` beside them.
+``importances.json`` beside them, the report's table in ``comparison.json``.
 """
 
 from __future__ import annotations
@@ -178,7 +178,7 @@ def write_outputs(
 ) -> dict[str, Path]:
     """Write every output of ``study`` (its trials' ``rows``) into ``output`` (see the module
     docstring); returns their paths by name (``trials``, ``history``, ``importances``, ``pareto``,
-    ``best``, ``report``), those written."""
+    ``best``, ``report``, ``comparison``), those written."""
     from bistable_robot.studies.optimize_plots import plot_history, plot_importances, plot_pareto
 
     best, front = best_and_front(rows, spec)
@@ -198,7 +198,25 @@ def write_outputs(
     optimum = compared(spec, {item.name: best[item.name] for item in spec.space}) if best else None
     text = report_text(spec, rows, best, front, reference, optimum, command, wall_s)
     atomic_write(paths["report"], text)
+    paths["comparison"] = output / "comparison.json"
+    numbers = {"base": _comparison_numbers(spec, base_values(spec), reference)}
+    numbers["optimum"] = _comparison_numbers(spec, best, optimum) if best else None
+    atomic_write(paths["comparison"], json.dumps(numbers, indent=2) + "\n")
     return paths
+
+
+def _comparison_numbers(spec: TrialSpec, values: dict, result: dict) -> dict:
+    """The numbers of the report's table for one design: the varied fields, the speed (mm/s),
+    whether it switched, every check's margin (SI) and the speeds across the cut's tolerance."""
+    nominal = result["nominal"]
+    out = {"fields": {item.name: values[item.name] for item in spec.space}}
+    out["speed_mm_s"] = nominal and nominal.speed_mm_s
+    out["switched"] = nominal and nominal.switched
+    out["margins"] = {n: m.margin for n, m in nominal.margins.items()} if nominal else None
+    out["feasible"] = nominal and nominal.feasible
+    out["cut_speeds_mm_s"] = result["cut"]
+    out["cut_offsets_m"] = [-spec.design.limits.cut_tolerance_m, 0.0, spec.design.limits.cut_tolerance_m]
+    return out
 
 
 def _number(value, digits: int = 4) -> str:

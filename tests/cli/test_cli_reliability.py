@@ -24,7 +24,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import bistable_robot
 from bistable_robot.cli import EXIT_FAILED, main
 from bistable_robot.model.design import calibrated_design
 from bistable_robot.studies import sweep as sw
@@ -103,7 +102,7 @@ def test_run_key_changes_with_every_input_and_only_with_them(monkeypatch):
         store.run_key(HP, 1.0, {"bias_m": 0.004, "reverse": True}, 2),
         store.run_key(HP, 1.0, {"bias_m": 0.004}, 3),
     ]
-    monkeypatch.setattr(bistable_robot, "__version__", "99.0")
+    monkeypatch.setattr("bistable_robot.util.provenance.package_version", lambda: "99.0")
     changed.append(store.run_key(HP, 1.0, {"bias_m": 0.004}, 2))
     monkeypatch.undo()
     # Other code of the same version (a row made before a fix is not reused).

@@ -152,3 +152,14 @@ def test_a_design_whose_links_miss_the_rails_is_not_cut(tmp_path):
     with pytest.raises(ValueError, match=r"rail_width_m=0\.0 "):
         cut_contours(calibrated_design(), rail_width_m=0.0)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_link_below_the_cutters_narrowest_is_refused(tmp_path):
+    design = calibrated_design().replace(
+        {"mechanism.link_width_m": 0.35e-3, "limits.min_link_width_m": 0.4e-3}
+    )
+    with pytest.raises(
+        ValueError, match=r"below the cutter's narrowest link, limits\.min_link_width_m=0\.0004"
+    ):
+        write_cut(design, tmp_path / "robot.dxf")
+    assert not (tmp_path / "robot.dxf").exists()

@@ -16,6 +16,7 @@ pytestmark = [
     pytest.mark.filterwarnings("ignore::bistable_robot.util.errors.NoSwitchWarning"),
 ]
 HP = "horizontal-paper"
+CYCLES = 2  # one summarised cycle: the same objective for the sweep and the optimiser, at half the cost
 
 
 def _sweep_best(tmp_path, frequencies, params) -> float:
@@ -34,7 +35,9 @@ def _sweep_best(tmp_path, frequencies, params) -> float:
 
 
 def _optimised(tmp_path, vary, trials) -> float:
-    result = optimize(HP, vary=vary, output=tmp_path / "study", trials=trials, seed=0, report=False)
+    result = optimize(
+        HP, vary=vary, output=tmp_path / "study", trials=trials, seed=0, cycles=CYCLES, report=False
+    )
     assert result.total == trials and result.best is not None
     return result.best["objective_speed"]
 
