@@ -238,11 +238,14 @@ class Limits:
         default=0.024,
         metadata=source(
             "NUDEC PETg sheet datasheet: tensile strength at yield 53 MPa over its 2200 MPa tensile "
-            "modulus (ISO 527)"
+            "modulus, ISO 527 (docs/sources.md, PETG)"
         ),
     )
     min_link_width_m: float = field(
-        default=0.2e-3, metadata=source("a CO2 laser's kerf in 1 mm PETG, about 0.2 mm: no narrower link")
+        default=0.2e-3,
+        metadata=source(
+            "a CO2 laser's kerf in 1 mm PETG, about 0.2 mm: no narrower link (docs/sources.md, PETG)"
+        ),
     )
     cut_tolerance_m: float = field(
         default=0.05e-3,

@@ -40,13 +40,16 @@ class LinkStrain:
     axial: float
 
 
-def largest_link_strain(params: MechanismParams, *, axial_stretch: bool = True) -> LinkStrain:
-    """The links' largest edge strain between the stable states (see the module docstring).
+def largest_link_strain(
+    params: MechanismParams, *, axial_stretch: bool = True, states: dict | None = None
+) -> LinkStrain:
+    """The links' largest edge strain between the stable states (see the module docstring);
+    ``states``: the links' :func:`equilibria`, where the caller has them already.
 
     Raises:
         ValueError: The links are not bi-stable (no a5; :func:`equilibria` names the bias).
     """
-    states = equilibria(params, axial_stretch=axial_stretch)
+    states = equilibria(params, axial_stretch=axial_stretch) if states is None else states
     a1, a5 = states["a1_m"], states["a5_m"]
     path = _samples(params, axial_stretch)[0]
     rho = params.axial_compliance if axial_stretch else 0.0

@@ -80,41 +80,43 @@ def _ratio(name: str, demand: float, capacity: float, unit: str, what: str) -> M
 def static_margins(scenario: str, inputs: RunInputs) -> list[Margin]:
     """Every check but ``runs``, for the design and gait of ``inputs`` in ``scenario``."""
     design, gait = inputs.design, inputs.gait
-    mechanism = design.mechanism
-    volts = gait.actuator_voltage_v
-    limits = design.limits
+    mechanism, limits, volts = design.mechanism, design.limits, gait.actuator_voltage_v
     out = [
         _ratio("kerf", limits.min_link_width_m, mechanism.link_width_m, "m", "the cutter's narrowest link"),
         _ratio("breakdown", volts, design.max_sector_voltage_v, "V", "the actuator voltage"),
     ]
+    stretch = design.assembly.axial_stretch
     try:
-        states = equilibria(mechanism, axial_stretch=design.assembly.axial_stretch)
+        states = equilibria(mechanism, axial_stretch=stretch)
     except (ValueError, NoSolutionError) as error:
-        failed = f"the links are not bi-stable: {error}"
-        out.append(Margin("bistable", None, 1.0, f"bistable: {failed}"))
-        return (
-            out
-            + [Margin(n, None, 1.0, f"{n}: not computed ({failed})") for n in ("switches", "yield")]
-            + [_anchor(scenario, inputs)]
-        )
+        why = f"the links are not bi-stable: {' '.join(str(error).split())}"
+        out += [Margin(n, None, 1.0, f"{n}: {why}") for n in ("bistable", "switches", "yield", "anchor")]
+        return out
     out.append(Margin("bistable", states["a5_m"] - states["unstable_m"], -1.0))
     out.append(_switch(design, volts))
-    strain = largest_link_strain(mechanism, axial_stretch=design.assembly.axial_stretch).strain
+    strain = largest_link_strain(mechanism, axial_stretch=stretch, states=states).strain
     out.append(_ratio("yield", strain, limits.petg_yield_strain, "", "the links' largest edge strain"))
     out.append(_anchor(scenario, inputs))
     return out
 
 
+# What the quasi-static solvers raise for a design they cannot solve: the check fails, with it.
+_UNSOLVED = (ValueError, NoSolutionError, NoEquilibriumError)
+
+
 def _switch(design, volts: float) -> Margin:
-    actuator = design.bidea()
     try:
-        snap = bidea.snap_through_voltage(actuator)
-    except NoEquilibriumError as error:
-        return Margin("switches", None, 1.0, f"switches: the Bi-DEA never snaps through: {error}")
+        snap = bidea.snap_through_voltage(design.bidea())
+    except _UNSOLVED as error:
+        return Margin("switches", None, 1.0, f"switches: the Bi-DEA never snaps through: {_line(error)}")
     reason = (
         "" if snap <= volts else f"switches: the Bi-DEA snaps through at {snap:.4g} V, above {volts:.4g} V"
     )
     return Margin("switches", volts - snap, snap / volts - 1.0, reason)
+
+
+def _line(error: Exception) -> str:
+    return " ".join(str(error).split())
 
 
 def _anchor(scenario: str, inputs: RunInputs) -> Margin:
@@ -127,8 +129,8 @@ def _anchor(scenario: str, inputs: RunInputs) -> Margin:
     )
     try:
         force = bidea.max_output_force(design.bidea(), gait.actuator_voltage_v)[0]
-    except NoEquilibriumError as error:  # the membrane cannot hold the voltage: breakdown says so
-        return Margin("anchor", None, 1.0, f"anchor: no output force at this voltage: {error}")
+    except _UNSOLVED as error:  # the membrane cannot hold the voltage: breakdown says so too
+        return Margin("anchor", None, 1.0, f"anchor: no output force at this voltage: {_line(error)}")
     scene = SCENES[scenario]
     if scene.vertical:
         mass = design.bodies.robot_mass_kg + (design.scene.payload_mass_kg if scene.payload else 0.0)
