@@ -24,8 +24,8 @@ Parallel: ``workers`` processes on the one storage, each with its own share of t
 own sampler seed (``seed + i``); the storage gives each trial a unique number, so the study holds
 the union of their trials. Several machines on one database server each run the same command: a
 worker stops once the study holds ``trials`` (:func:`_stop_at`). The same seed with one worker
-gives the same trials. Ctrl-C stops every worker; the trials they were running are marked failed ("interrupted") and do not count,
-so a rerun runs them again.
+gives the same trials. Ctrl-C stops every worker; the trials they were running are marked failed
+("interrupted") and do not count, so a rerun runs them again.
 """
 
 from __future__ import annotations
