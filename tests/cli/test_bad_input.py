@@ -126,6 +126,9 @@ CLI_CASES = [
     ],
     ["validate", "--ids", "speed_everything"],
     ["forces", "-o", "forces_is_a_file/out"],
+    ["optimize", "--scenario", HP, "--vary", "frequency_hz=0.5:1", "-o", "forces_is_a_file/out"],
+    ["optimize", "--scenario", HP, "--vary", "frequency_hz=0.5:1", "--vary", "frequency_hz=1:2", "-o", "out"],
+    ["design", "--cut", "forces_is_a_file/robot.dxf"],
     ["no-such-command"],
     # Units: a bare number read in the flag's unit that is surely another's, a wrong unit, a
     # flag and --set naming one field, a misspelt name.

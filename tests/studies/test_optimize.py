@@ -12,14 +12,16 @@ import time
 
 import pytest
 
+import bistable_robot
 from bistable_robot.cli import main
 from bistable_robot.model.design import calibrated_design, load_design
 from bistable_robot.model.scenes import run_inputs
 from bistable_robot.physics import bidea, pad
 from bistable_robot.physics.link_strain import largest_link_strain
+from bistable_robot.sim.rollout import simulate
 from bistable_robot.studies.design_checks import static_margins
 from bistable_robot.studies.design_trial import TrialTimeout, time_limit
-from bistable_robot.studies.optimize import optimize
+from bistable_robot.studies.optimize import optimize, run_worker
 
 HP = "horizontal-paper"
 FAST = {"cycles": 2, "trials": 4}  # 2 cycles: one summarised, about 0.3 s a trial
@@ -84,9 +86,33 @@ def test_the_same_seed_gives_the_same_trials_and_a_rerun_continues(tmp_path):
         )
 
 
+def test_a_study_of_other_code_is_refused(tmp_path, monkeypatch):
+    vary = {"frequency_hz": (0.5, 1.5)}
+    made = optimize(HP, vary=vary, output=tmp_path, report=False, cycles=2, trials=1)
+    monkeypatch.setattr("bistable_robot.util.provenance.package_digest", lambda: "0" * 64)
+    with pytest.raises(ValueError, match=rf"--study '{made.study}' in this storage was made by other inputs"):
+        optimize(HP, vary=vary, output=tmp_path, report=False, cycles=2, trials=2)
+
+
+def test_a_robust_trial_takes_the_worst_over_the_cuts_tolerance(tmp_path):
+    """Three widths, 0.55, 0.6 and 0.65 mm (+-0.05 mm of the calibrated 0.6): each speed is a run
+    of its own (simulate at that width), and the objective is the worst."""
+    vary = {"frequency_hz": (0.8, 1.2)}
+    result = optimize(HP, vary=vary, output=tmp_path, report=False, cycles=2, trials=2, robust="worst")
+    for row in result.rows:
+        speeds = [float(v) for v in row["speeds_mm_s"].split()]
+        assert len(speeds) == 3 and row["objective_speed"] == min(speeds)
+    row = result.rows[0]
+    inputs = run_inputs(HP, frequency=row["frequency_hz"], overrides={"mechanism.link_width_m": 0.55e-3,
+                                                                      "callback": "compiled"})  # fmt: skip
+    alone = simulate(HP, frequency=row["frequency_hz"], cycles=2, inputs=inputs).summary["speed_mm_s"]
+    assert float(row["speeds_mm_s"].split()[0]) == pytest.approx(alone, rel=1e-12)
+
+
 def test_best_is_feasible_and_best_toml_runs_with_crawl_design(tmp_path, capsys):
     vary = {"actuator_voltage_v": (2500.0, 4500.0)}  # below about 3.55 kV the Bi-DEA does not switch
-    result = optimize(HP, vary=vary, output=tmp_path, seed=0, cycles=2, trials=8)
+    result = bistable_robot.optimize(HP, vary=vary, output=tmp_path, seed=0, cycles=2, trials=8)
+    assert result.paths["video"] == tmp_path / "best.mp4" and result.paths["video"].stat().st_size > 10_000
     infeasible = [r for r in result.rows if not r["feasible"]]
     assert infeasible and all("switches:" in r["reason"] for r in infeasible)
     assert result.best["feasible"]
@@ -123,6 +149,15 @@ def test_two_workers_on_one_storage_give_the_union(tmp_path):
     numbers = sorted(r["number"] for r in result.rows)
     assert numbers == [0, 1, 2, 3, 4] and result.total == 5
     assert all(r["state"] == "COMPLETE" and r["run_key"] for r in result.rows)
+
+
+def test_a_worker_stops_once_the_study_holds_its_trials(tmp_path):
+    """What lets several machines share one count: a worker given 10 trials on a study that
+    another has brought to 2 of 3 runs one and stops."""
+    first = optimize(HP, vary={"frequency_hz": (0.5, 1.5)}, output=tmp_path, report=False, cycles=2, trials=2)
+    run_worker(first.spec, first.storage, first.study, "tpe", 5, 10, 3)
+    again = optimize(HP, vary={"frequency_hz": (0.5, 1.5)}, output=tmp_path, report=False, cycles=2, trials=3)
+    assert (again.total, again.ran) == (3, 0)
 
 
 def test_a_trial_past_its_time_limit_fails_and_the_study_goes_on(tmp_path):

@@ -45,6 +45,7 @@ def _optimised(tmp_path, vary, trials) -> float:
 def test_one_field_the_gait_frequency(tmp_path):
     swept = _sweep_best(tmp_path, np.round(np.arange(0.2, 2.0001, 0.05), 2).tolist(), {})
     found = _optimised(tmp_path, {"frequency_hz": (0.2, 2.0)}, 30)
+    print(f"optimiser {found:.4f} mm/s, sweep {swept:.4f} mm/s")  # pytest -s: the numbers
     assert found >= 0.98 * swept, (found, swept)
 
 
@@ -52,6 +53,7 @@ def test_one_field_the_pads_release_time_at_1_hz(tmp_path):
     times = np.round(np.arange(0.02, 0.4001, 0.01), 3).tolist()
     swept = _sweep_best(tmp_path, [1.0], {"pads.release_time_s": times})
     found = _optimised(tmp_path, {"pads.release_time_s": (0.02, 0.4)}, 30)
+    print(f"optimiser {found:.4f} mm/s, sweep {swept:.4f} mm/s")  # pytest -s: the numbers
     assert found >= 0.98 * swept, (found, swept)
 
 
@@ -62,4 +64,5 @@ def test_two_fields_link_width_and_frequency(tmp_path):
     found = _optimised(
         tmp_path, {"frequency_hz": (0.3, 1.8), "mechanism.link_width_m": (0.45e-3, 0.75e-3)}, 60
     )
+    print(f"optimiser {found:.4f} mm/s, sweep {swept:.4f} mm/s")
     assert found >= 0.95 * swept, (found, swept)
