@@ -31,8 +31,10 @@ weighs alike. The quasi-static ones come from the design and the gait alone
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
+from bistable_robot.model.design import RobotDesign
 from bistable_robot.model.scenes import SCENES, RunInputs, scene_substrate
 from bistable_robot.physics import bidea, pad
 from bistable_robot.physics.link_strain import largest_link_strain
@@ -104,9 +106,16 @@ def static_margins(scenario: str, inputs: RunInputs) -> list[Margin]:
 _UNSOLVED = (ValueError, NoSolutionError, NoEquilibriumError)
 
 
+@functools.lru_cache(maxsize=64)
+def _snap_through_voltage(design: RobotDesign) -> float:
+    """The design's snap-through voltage (V), once per design: a study that varies the gait
+    alone asks it of one design every trial."""
+    return bidea.snap_through_voltage(design.bidea())
+
+
 def _switch(design, volts: float) -> Margin:
     try:
-        snap = bidea.snap_through_voltage(design.bidea())
+        snap = _snap_through_voltage(design)
     except _UNSOLVED as error:
         return Margin("switches", None, 1.0, f"switches: the Bi-DEA never snaps through: {_line(error)}")
     reason = (

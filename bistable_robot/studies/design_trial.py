@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 import time
 from collections.abc import Mapping
@@ -159,8 +160,13 @@ def _worst(per_sample: list[list[Margin]]) -> dict[str, Margin]:
     return {name: worst[name] for name in CHECKS if name in worst}
 
 
-class TrialTimeout(Exception):
-    """A trial ran past its time limit."""
+class TrialTimeout(BaseException):
+    """A trial ran past its time limit. A BaseException, as KeyboardInterrupt is: code that falls
+    back on any error (the compiled law's build, for one) must not take it for one and go on."""
+
+
+TIMER_REPEAT_S = 0.05
+"""After the limit, the timer fires again this often (s) until the trial stops."""
 
 
 @contextlib.contextmanager
@@ -168,20 +174,38 @@ def time_limit(seconds: float | None):
     """Raise :class:`TrialTimeout` in this thread once ``seconds`` of wall time have passed.
 
     A real-time interval timer (SIGALRM): it interrupts Python between two bytecodes, so a
-    trial stuck in the simulator's loop or a root finder stops within a step. Only the main
-    thread can take signals; elsewhere, and with ``seconds=None``, there is no limit.
+    trial stuck in the simulator's loop or a root finder stops within a step. An exception
+    raised inside a callback that C code made (ctypes, MuJoCo's) can be swallowed there, so the
+    timer fires again every :data:`TIMER_REPEAT_S` until one lands, and a body that ends after
+    the limit all the same raises too. Only the main thread can take signals; elsewhere, and
+    with ``seconds=None``, there is no limit.
     """
     if seconds is None or threading.current_thread() is not threading.main_thread():
         yield
         return
+    fired = []
 
     def expire(signum, frame):
+        fired.append(True)
         raise TrialTimeout(f"timed out after {seconds:g} s")
 
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    def unraisable(info):  # a swallowed expiry is no news: the next one stops the trial
+        if not isinstance(info.exc_value, TrialTimeout):
+            hook(info)
+
+    previous, hook = signal.signal(signal.SIGALRM, expire), sys.unraisablehook
+    sys.unraisablehook = unraisable
+    signal.setitimer(signal.ITIMER_REAL, seconds, TIMER_REPEAT_S)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        while True:  # a signal may land while the timer is disarmed: disarm until it is
+            try:
+                signal.setitimer(signal.ITIMER_REAL, 0.0)
+                break
+            except TrialTimeout:
+                pass
         signal.signal(signal.SIGALRM, previous)
+        sys.unraisablehook = hook
+    if fired:
+        raise TrialTimeout(f"timed out after {seconds:g} s")

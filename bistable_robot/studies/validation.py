@@ -28,6 +28,7 @@ The work is a set of independent runs (:data:`RUNS`), done in parallel by any
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
 import os
@@ -133,6 +134,11 @@ def run_specs(design=None, settings: dict | None = None) -> dict[tuple, tuple[Ca
 RUNS = run_specs()
 
 
+def _default(function: Callable, name: str):
+    """The default of ``function``'s argument ``name``: read, not copied, so it follows the bench."""
+    return inspect.signature(function).parameters[name].default
+
+
 def _simulated_s(key: tuple) -> float:
     """About how long (s) the run ``key`` of :func:`run_specs` simulates: the order in which
     :func:`run_all` sends the runs out, which changes no result."""
@@ -141,9 +147,9 @@ def _simulated_s(key: tuple) -> float:
         cycles = GAP_CYCLES if key[1] == "gap-acrylic" else crawl_cycles(key[2])
         return cycles / key[2]
     if kind == "wave":
-        return 3 / key[2]  # benches.square_wave_amplitude's cycles
-    if kind == "drag":
-        return 70.0  # about 7 mm of travel at the bench's 0.1 mm/s
+        return _default(benches.square_wave_amplitude, "cycles") / key[2]
+    if kind == "drag":  # about 7 mm of the links' travel, at the bench's servo speed
+        return 7e-3 / _default(benches.mechanism_drag, "speed_m_s")
     return 5.0 if kind in ("stroke", "held") else 0.0  # a few seconds to settle; the pad law none
 
 

@@ -3,6 +3,7 @@ two workers, a foreign study refused, a trial past its time limit), its outputs 
 with crawl --design, the Pareto front is the front) and Ctrl-C."""
 
 import csv
+import ctypes
 import os
 import signal
 import sqlite3
@@ -66,12 +67,33 @@ def test_time_limit_stops_a_busy_trial():
     assert time.perf_counter() - started < 1.0
 
 
+def _busy_for(seconds: float) -> None:
+    started = time.perf_counter()
+    while time.perf_counter() - started < seconds:
+        pass
+
+
+def test_time_limit_holds_where_a_callback_from_c_swallows_it(capfd):
+    """ctypes (as MuJoCo's callbacks may) swallows an exception raised in a callback and returns:
+    the timer fires again, and a body that ends past the limit raises all the same; the
+    swallowed expiries print nothing."""
+    callback = ctypes.CFUNCTYPE(None)(lambda: _busy_for(0.3))
+    with pytest.raises(TrialTimeout), time_limit(0.05):
+        callback()  # the first expiry lands in here and is swallowed
+        while True:
+            pass
+    with pytest.raises(TrialTimeout), time_limit(0.05):
+        callback()
+    _busy_for(0.2)  # no timer left behind
+    assert "TrialTimeout" not in capfd.readouterr().err
+
+
 def _params(result, names):
     return [tuple(r[n] for n in names) for r in sorted(result.rows, key=lambda r: r["number"])]
 
 
 def test_the_same_seed_gives_the_same_trials_and_a_rerun_continues(tmp_path):
-    vary = {"frequency_hz": (0.5, 1.5), "link_width_m": (0.55e-3, 0.65e-3)}
+    vary = {"frequency_hz": (0.5, 1.5), "pad_voltage_v": (2000.0, 2500.0)}
     first = optimize(HP, vary=vary, output=tmp_path / "a", seed=3, report=False, **FAST)
     again = optimize(HP, vary=vary, output=tmp_path / "b", seed=3, report=False, **FAST)
     assert _params(first, vary) == _params(again, vary)
@@ -81,9 +103,7 @@ def test_the_same_seed_gives_the_same_trials_and_a_rerun_continues(tmp_path):
     assert _params(more, vary)[:4] == _params(first, vary)  # the finished ones are kept
     assert len({r["run_key"] for r in more.rows}) == 6
     with pytest.raises(ValueError, match="made by other inputs or other code"):
-        optimize(
-            HP, vary=vary, output=tmp_path / "a", fixed={"pad_voltage_v": 2000.0}, study=more.study, **FAST
-        )
+        optimize(HP, vary=vary, output=tmp_path / "a", fixed={"phase_split": 0.45}, study=more.study, **FAST)
 
 
 def test_a_study_of_other_code_is_refused(tmp_path, monkeypatch):
