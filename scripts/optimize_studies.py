@@ -77,7 +77,8 @@ MARKERS = ("<!-- optimize_studies.py: start -->", "<!-- optimize_studies.py: end
 
 UNITS = {"_m": (1e3, "mm"), "_v": (1e-3, "kV"), "_hz": (1.0, "Hz")}
 MARGIN_UNITS = {"kerf": (1e3, "mm"), "breakdown": (1e-3, "kV"), "bistable": (1e3, "mm"),
-                "switches": (1.0, "V"), "yield": (100.0, "% strain"), "anchor": (1e3, "mN")}  # fmt: skip
+                "switches": (1.0, "V"), "yield": (100.0, "% strain"), "anchor": (1e3, "mN"),
+                "runs": (1.0, "met"), "snaps": (1.0, "met")}  # fmt: skip
 
 
 def _shown(name: str, value) -> tuple[str, str]:
@@ -97,9 +98,10 @@ def _cells(numbers: dict | None, what: str, key: str = "") -> str:
         return "-" if numbers["speed_mm_s"] is None else f"{numbers['speed_mm_s']:.3g}"
     if what == "cut":
         return " / ".join("-" if v is None else f"{v:.3g}" for v in numbers["cut_speeds_mm_s"])
-    margin = (numbers["margins"] or {}).get(key)
-    scale = MARGIN_UNITS[key][0]
-    return "met" if margin is None and key == "runs" else ("-" if margin is None else f"{margin * scale:.3g}")
+    margin, met = (numbers["margins"] or {}).get(key), (numbers["met"] or {}).get(key)
+    if margin is None:
+        return "-" if met is None else ("met" if met else "fails")
+    return f"{margin * MARGIN_UNITS[key][0]:.3g}{'' if met else ' (fails)'}"
 
 
 def table(name: str, entry: dict, comparison: dict) -> list[str]:
@@ -118,9 +120,8 @@ def table(name: str, entry: dict, comparison: dict) -> list[str]:
     ]
     lines.append(f"| speed (mm/s) | {_cells(base, 'speed')} | {_cells(best, 'speed')} |")
     for check, (_, unit) in MARGIN_UNITS.items():
-        lines.append(
-            f"| margin {check} ({unit}) | {_cells(base, 'margin', check)} | {_cells(best, 'margin', check)} |"
-        )
+        label = f"margin {check} ({unit})" if unit != "met" else check
+        lines.append(f"| {label} | {_cells(base, 'margin', check)} | {_cells(best, 'margin', check)} |")
     lines.append(
         f"| speed at link width -0.05 / 0 / +0.05 mm | {_cells(base, 'cut')} | {_cells(best, 'cut')} |"
     )

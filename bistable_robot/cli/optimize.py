@@ -34,7 +34,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="optimise design and gait fields under the physics' checks (optuna), resumable, parallel",
         description="Sample --vary fields with optuna, run and check every trial (bi-stable links that "
         "switch at the voltage, the membrane below breakdown, the middle pad holding the actuator's force, "
-        "the links below PETG's yield strain, links above the cutter's narrowest, no fall), and write "
+        "the links below PETG's yield strain, links above the cutter's narrowest, no fall, a snap in every "
+        "cycle), and write "
         "into -o: study.db (the storage, unless --storage), trials.csv, best.toml, history.png, "
         "importances.png, pareto.png (two objectives), report.md and best.mp4. A rerun with the same "
         "storage and study continues it. Exits 3 if no trial is feasible or one failed, 130 on Ctrl-C.",
@@ -78,6 +79,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def _add_study_arguments(command) -> None:
     """The options of the study itself: trials, seed, sampler, storage, workers, robustness."""
+    from bistable_robot.studies.design_checks import CHECKS
     from bistable_robot.studies.design_trial import ROBUST_MODES
     from bistable_robot.studies.optimize import DEFAULT_SAMPLER, SAMPLERS
 
@@ -104,6 +106,15 @@ def _add_study_arguments(command) -> None:
     )
     command.add_argument(
         "--robust-samples", type=int, default=3, help="link widths of a robust trial (default 3)"
+    )
+    command.add_argument(
+        "--skip-check",
+        action="append",
+        default=[],
+        choices=CHECKS,
+        metavar="CHECK",
+        help="a check that does not decide feasibility, repeatable (its margin is still kept): "
+        f"{', '.join(CHECKS)}",
     )
     command.add_argument(
         "--trial-timeout",
@@ -165,6 +176,7 @@ def _optimize(args) -> int:
         robust=args.robust,
         robust_samples=args.robust_samples,
         trial_timeout_s=args.trial_timeout,
+        skip_checks=args.skip_check,
         progress=not args.no_progress and sys.stderr.isatty(),
         video=not args.no_video,
     )

@@ -17,7 +17,7 @@ weighs alike. The quasi-static ones come from the design and the gait alone
 - ``switches``: a Sector II step of the gait's actuator voltage drives the shuttle past the
   unstable state (:func:`~bistable_robot.physics.bidea.snap_through_voltage`, the quasi-static
   step of Fig. 6a): the margin is the voltage above the snap-through voltage. Whether it also
-  switched in every cycle of the run is the run's ``switched``, reported beside it.
+  switches in the run, at the gait's frequency, is ``snaps``.
 - ``yield``: the links' largest edge strain over the travel
   (:func:`~bistable_robot.physics.link_strain.largest_link_strain`) is below PETG's yield
   strain (``limits.petg_yield_strain``).
@@ -27,6 +27,11 @@ weighs alike. The quasi-static ones come from the design and the gait alone
   alone (:func:`~bistable_robot.physics.pad.tangential_capacity` with no normal load): the
   first step has the two outer pads, twice the hold, against the same force.
 - ``runs``: the run neither fell nor diverged.
+- ``snaps``: the shuttle snapped through the links' unstable state and back in every summarised
+  cycle of the run (its ``switched``): the robot walks as a bi-stable robot, not on the
+  membrane's half-stroke, which a fast gait or stiff links can leave it to.
+
+A study may leave checks out of what is feasible (``skip_checks``); their margins are still kept.
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ CHECKS = {
     "yield": ("links' largest edge strain below PETG's yield strain", "-"),
     "anchor": ("middle pad's hold above the actuator's force (and the weight on a wall)", "N"),
     "runs": ("the run neither fell nor diverged", ""),
+    "snaps": ("the shuttle snapped through in every summarised cycle of the run", ""),
 }
 """Check name -> (what it asks, the unit of its margin)."""
 
@@ -145,6 +151,15 @@ def _anchor(scenario: str, inputs: RunInputs) -> Margin:
         mass = design.bodies.robot_mass_kg + (design.scene.payload_mass_kg if scene.payload else 0.0)
         force += mass * STANDARD_GRAVITY_M_S2
     return _ratio("anchor", force, hold, "N", "the force on the middle pad")
+
+
+def snap_margin(row: dict) -> Margin:
+    """``snaps`` from a run's row: its ``switched`` (no margin, met or not)."""
+    if row.get("switched"):
+        return Margin("snaps", None, -1.0)
+    if row.get("switched") is None:
+        return Margin("snaps", None, 1.0, "snaps: no summarised cycle to tell")
+    return Margin("snaps", None, 1.0, "snaps: the shuttle did not snap through in every summarised cycle")
 
 
 def run_margin(row: dict) -> Margin:

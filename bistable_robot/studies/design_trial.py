@@ -27,7 +27,7 @@ import numpy as np
 
 from bistable_robot.model.design import RobotDesign
 from bistable_robot.model.scenes import run_inputs
-from bistable_robot.studies.design_checks import CHECKS, Margin, run_margin, static_margins
+from bistable_robot.studies.design_checks import CHECKS, Margin, run_margin, snap_margin, static_margins
 from bistable_robot.studies.design_space import OBJECTIVES, Vary, trial_overrides
 from bistable_robot.studies.sweep import SweepPoint, run_point
 from bistable_robot.studies.sweep_store import run_key
@@ -54,6 +54,9 @@ class TrialSpec:
     robust_samples: int = 3
     timeout_s: float | None = 120.0
     """A trial's most wall time (s); None: no limit."""
+    skip_checks: tuple[str, ...] = ()
+    """Checks (:data:`~bistable_robot.studies.design_checks.CHECKS`) left out of what is
+    feasible; their margins are still kept."""
 
 
 @dataclass
@@ -70,15 +73,20 @@ class Evaluation:
     switched: bool | None = None
     """The shuttle switched in every summarised cycle of every run."""
     wall_s: float = 0.0
+    skipped: tuple[str, ...] = ()
+    """Checks left out of :attr:`feasible` (:attr:`TrialSpec.skip_checks`)."""
+
+    def counts(self, check: str) -> bool:
+        return check not in self.skipped
 
     @property
     def feasible(self) -> bool:
-        return all(m.met for m in self.margins.values())
+        return all(m.met for name, m in self.margins.items() if self.counts(name))
 
     @property
     def reason(self) -> str:
-        """The failed checks, ``; `` between them (empty: feasible)."""
-        return "; ".join(m.reason for m in self.margins.values() if not m.met)
+        """The failed checks that count, ``; `` between them (empty: feasible)."""
+        return "; ".join(m.reason for name, m in self.margins.items() if not m.met and self.counts(name))
 
 
 def width_offsets(spec: TrialSpec, design: RobotDesign) -> np.ndarray:
@@ -101,7 +109,9 @@ def evaluate(spec: TrialSpec, values: Mapping[str, object]) -> Evaluation:
     except ValueError as error:  # a combination of values each end of whose range passed
         refused = {n: Margin(n, None, 1.0, f"{n}: inputs refused: {error}") for n in CHECKS}
         empty = dict.fromkeys(spec.objectives)
-        return Evaluation(empty, None, refused, key, [None], None, time.perf_counter() - started)
+        return Evaluation(
+            empty, None, refused, key, [None], None, time.perf_counter() - started, spec.skip_checks
+        )
     width = nominal.design.mechanism.link_width_m
     samples = []
     for offset in width_offsets(spec, nominal.design):
@@ -128,6 +138,7 @@ def evaluate(spec: TrialSpec, values: Mapping[str, object]) -> Evaluation:
         speeds_mm_s=speeds,
         switched=None if None in switched else all(switched),
         wall_s=time.perf_counter() - started,
+        skipped=spec.skip_checks,
     )
 
 
@@ -144,10 +155,11 @@ def _sample(spec: TrialSpec, frequency: float, overrides: dict) -> tuple[float |
     try:
         row = run_point(spec.scenario, point)
     except (ValueError, NoSolutionError, NoEquilibriumError) as error:
-        return None, None, [*margins, Margin("runs", None, 1.0, f"runs: the simulator refused it: {error}")]
+        refused = [Margin(n, None, 1.0, f"{n}: the simulator refused it: {error}") for n in ("runs", "snaps")]
+        return None, None, [*margins, *refused]
     check = run_margin(row)
     speed = row.get("speed_mm_s") if check.met else None
-    return speed, row.get("switched"), [*margins, check]
+    return speed, row.get("switched"), [*margins, check, snap_margin(row)]
 
 
 def _worst(per_sample: list[list[Margin]]) -> dict[str, Margin]:

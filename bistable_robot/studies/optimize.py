@@ -34,6 +34,7 @@ import hashlib
 import json
 import multiprocessing
 import signal
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -62,6 +63,20 @@ RESUME_SEED_STEP = 1_000_003
 """A continued study's samplers take ``seed + RESUME_SEED_STEP * (trials it holds)``."""
 
 
+STOP_WAIT_S = 30.0
+"""How long a stopped worker process has to mark its trial interrupted before it is killed."""
+_STOPPED: list[bool] = []
+"""Set once Ctrl-C (or, in a worker, SIGTERM) has come: see :func:`_interrupt`."""
+
+
+def _interrupt(signum, frame):
+    """Ctrl-C's handler while a study runs here. It raises KeyboardInterrupt, as Python's does,
+    and remembers it: one raised inside a callback that C code made (ctypes, MuJoCo's) is
+    swallowed there, so the objective looks again before and after every trial."""
+    _STOPPED.append(True)
+    raise KeyboardInterrupt
+
+
 class TrialFailed(Exception):
     """A trial that failed outside the physics' checks (its time limit, an error): recorded as
     failed with the reason, and the study goes on."""
@@ -81,6 +96,7 @@ def study_key(spec: TrialSpec) -> str:
         "frequency_hz": _norm(spec.frequency_hz),
         "cycles": spec.cycles,
         "robust": [spec.robust, spec.robust_samples] if spec.robust else None,
+        "skip_checks": sorted(spec.skip_checks),
         "version": package_version(),
         "code_sha256": package_digest(),
     }
@@ -170,6 +186,8 @@ def objective_of(spec: TrialSpec, sampler: str):
     import optuna
 
     def objective(trial):
+        if _STOPPED:
+            raise KeyboardInterrupt
         values = {}
         for item in spec.space:
             suggest = trial.suggest_int if item.integer else trial.suggest_float
@@ -177,6 +195,8 @@ def objective_of(spec: TrialSpec, sampler: str):
         try:
             with time_limit(spec.timeout_s):
                 result = evaluate(spec, values)
+            if _STOPPED:  # pressed during the trial, the exception swallowed on its way
+                raise KeyboardInterrupt
         except KeyboardInterrupt:
             trial.set_user_attr("failure", INTERRUPTED)
             raise
@@ -209,7 +229,8 @@ def _record(trial, result) -> None:
     trial.set_user_attr("switched", result.switched)
     trial.set_user_attr("margins", {n: m.margin for n, m in result.margins.items()})
     for name in CHECKS:
-        trial.set_constraint(name, result.margins[name].violation)
+        if result.counts(name):  # a check left out is kept in the margins, not given to the sampler
+            trial.set_constraint(name, result.margins[name].violation)
     trial.set_user_attr("feasible", result.feasible)
     trial.set_user_attr("reason", result.reason)
     trial.set_user_attr("wall_s", result.wall_s)
@@ -221,6 +242,21 @@ def run_worker(spec: TrialSpec, url: str, name: str, sampler: str, seed: int | N
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.ERROR)  # a failed trial's traceback: its reason is kept
+    _STOPPED.clear()
+    main = threading.current_thread() is threading.main_thread()
+    ours = main and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    previous = signal.signal(signal.SIGINT, _interrupt) if ours else None
+    try:
+        _optimize_here(spec, url, name, sampler, seed, trials, total, progress)
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _optimize_here(spec, url, name, sampler, seed, trials, total, progress) -> None:
+    """:func:`run_worker`'s study, under its signal handlers."""
+    import optuna
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         # A run that does not switch says so in its record (switched); a warning per trial is noise.
@@ -252,11 +288,7 @@ def _worker_main(*args) -> None:
     """A worker process: Ctrl-C is the parent's to handle; SIGTERM (the parent stopping it) is
     an interruption, so that its running trial is marked failed ("interrupted")."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def stop(signum, frame):
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGTERM, _interrupt)
     try:
         run_worker(*args)
     except KeyboardInterrupt:
@@ -286,7 +318,10 @@ def run_workers(spec: TrialSpec, url: str, name: str, sampler: str, seed: int | 
         for process in processes:
             process.terminate()  # SIGTERM: each marks its running trial interrupted
         for process in processes:
-            process.join()
+            process.join(STOP_WAIT_S)
+            if process.is_alive():  # its trial stays running until its heartbeat fails it
+                process.kill()
+                process.join()
         raise
     bad = [p.exitcode for p in processes if p.exitcode != 0]
     if bad:
@@ -340,6 +375,7 @@ def optimize(
     robust: str | None = None,
     robust_samples: int = 3,
     trial_timeout_s: float | None = 120.0,
+    skip_checks=(),
     progress: bool = False,
     report: bool = True,
 ) -> OptimizeResult:
@@ -365,6 +401,8 @@ def optimize(
         robust, robust_samples: None, ``"mean"`` or ``"worst"`` over the cut's tolerance in link
             width, at ``robust_samples`` widths (>= 2).
         trial_timeout_s: A trial's most wall time (s; None: none): past it the trial fails.
+        skip_checks: Names of :data:`~bistable_robot.studies.design_checks.CHECKS` that do not
+            decide feasibility (``("snaps",)`` for gaits that walk on the half-stroke).
         progress: optuna's progress bar (one worker).
         report: Write the outputs (:func:`~bistable_robot.studies.optimize_report.write_outputs`);
             without, only the storage holds the study.
@@ -465,6 +503,11 @@ def _checked_spec(given: dict) -> tuple[TrialSpec, str]:
     cycles = given["cycles"]
     if cycles != "auto" and (isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2):
         raise ValueError(f"cycles={cycles!r} must be an integer >= 2 or 'auto'")
+    skip = given["skip_checks"]
+    skip = (skip,) if isinstance(skip, str) else tuple(skip or ())
+    for name in skip:
+        if name not in CHECKS:
+            raise unknown_name("skip_checks", name, CHECKS)
     design = calibrated_design() if given["design"] is None else given["design"]
     fixed = {_dotted(name): value for name, value in (given["fixed"] or {}).items()}
     space = checked_space(
@@ -481,5 +524,6 @@ def _checked_spec(given: dict) -> tuple[TrialSpec, str]:
         robust=given["robust"],
         robust_samples=given["robust_samples"],
         timeout_s=None if timeout is None else float(timeout),
+        skip_checks=tuple(sorted(set(skip))),
     )
     return spec, sampler

@@ -207,12 +207,14 @@ def write_outputs(
 
 def _comparison_numbers(spec: TrialSpec, values: dict, result: dict) -> dict:
     """The numbers of the report's table for one design: the varied fields, the speed (mm/s),
-    whether it switched, every check's margin (SI) and the speeds across the cut's tolerance."""
+    whether it switched, every check's margin (SI) and whether it is met, and the speeds across
+    the cut's tolerance."""
     nominal = result["nominal"]
     out = {"fields": {item.name: values[item.name] for item in spec.space}}
     out["speed_mm_s"] = nominal and nominal.speed_mm_s
     out["switched"] = nominal and nominal.switched
     out["margins"] = {n: m.margin for n, m in nominal.margins.items()} if nominal else None
+    out["met"] = {n: m.met for n, m in nominal.margins.items()} if nominal else None
     out["feasible"] = nominal and nominal.feasible
     out["cut_speeds_mm_s"] = result["cut"]
     out["cut_offsets_m"] = [-spec.design.limits.cut_tolerance_m, 0.0, spec.design.limits.cut_tolerance_m]
@@ -240,7 +242,8 @@ def report_text(spec, rows, best, front, reference, optimum, command, wall_s) ->
         + (f" Fixed: {', '.join(f'{k}={_cell(v)}' for k, v in spec.fixed.items())}." if spec.fixed else ""),
         f"Trials: {len(done)} finished ({sum(r['feasible'] for r in done)} feasible), {len(failed)} failed; "
         f"{wall_s:.1f} s wall for this call."
-        + (f" Robust: the {spec.robust} over {spec.robust_samples} link widths." if spec.robust else ""),
+        + (f" Robust: the {spec.robust} over {spec.robust_samples} link widths." if spec.robust else "")
+        + (f" Checks left out: {', '.join(spec.skip_checks)}." if spec.skip_checks else ""),
         "",
     ]
     if best is None:
@@ -269,8 +272,6 @@ def _comparison(spec, best, reference, optimum) -> list[str]:
             return "-"
         if what == "speed":
             return _number(nominal.speed_mm_s)
-        if what == "switched":
-            return _number(nominal.switched)
         m = nominal.margins.get(what)
         if m is None:
             return "-"
@@ -279,8 +280,8 @@ def _comparison(spec, best, reference, optimum) -> list[str]:
         return f"{_number(m.margin)}{'' if m.met else ' (fails)'}"
 
     body.append(f"| speed (mm/s) | {of(reference, 'speed')} | {of(optimum, 'speed')} |")
-    body.append(f"| switched in every cycle | {of(reference, 'switched')} | {of(optimum, 'switched')} |")
     for name, (what, unit) in CHECKS.items():
+        what += " (left out of feasibility here)" if name in spec.skip_checks else ""
         body.append(
             f"| margin {name} ({unit or 'met'}): {what} | {of(reference, name)} | {of(optimum, name)} |"
         )

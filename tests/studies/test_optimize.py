@@ -106,6 +106,18 @@ def test_the_same_seed_gives_the_same_trials_and_a_rerun_continues(tmp_path):
         optimize(HP, vary=vary, output=tmp_path / "a", fixed={"phase_split": 0.45}, study=more.study, **FAST)
 
 
+def test_a_run_that_does_not_snap_is_infeasible_unless_that_check_is_left_out(tmp_path):
+    """At 2 Hz the calibrated shuttle walks on the half-stroke (it does not snap through)."""
+    vary = {"frequency_hz": (1.9, 2.0)}
+    strict = optimize(HP, vary=vary, output=tmp_path / "a", report=False, cycles=2, trials=2)
+    assert all(not r["feasible"] and r["reason"].startswith("snaps: ") for r in strict.rows)
+    loose = optimize(
+        HP, vary=vary, output=tmp_path / "b", report=False, cycles=2, trials=2, skip_checks="snaps"
+    )
+    assert all(r["feasible"] and r["reason"] == "" and r["switched"] is False for r in loose.rows)
+    assert loose.best is not None and strict.best is None
+
+
 def test_a_study_of_other_code_is_refused(tmp_path, monkeypatch):
     vary = {"frequency_hz": (0.5, 1.5)}
     made = optimize(HP, vary=vary, output=tmp_path, report=False, cycles=2, trials=1)
@@ -134,7 +146,8 @@ def test_best_is_feasible_and_best_toml_runs_with_crawl_design(tmp_path, capsys)
     result = bistable_robot.optimize(HP, vary=vary, output=tmp_path, seed=0, cycles=2, trials=8)
     assert result.paths["video"] == tmp_path / "best.mp4" and result.paths["video"].stat().st_size > 10_000
     infeasible = [r for r in result.rows if not r["feasible"]]
-    assert infeasible and all("switches:" in r["reason"] for r in infeasible)
+    assert infeasible and all("switches:" in r["reason"] or "snaps:" in r["reason"] for r in infeasible)
+    assert any("switches:" in r["reason"] for r in infeasible)
     assert result.best["feasible"]
     assert result.best["objective_speed"] == max(r["objective_speed"] for r in result.rows if r["feasible"])
     rows = list(csv.DictReader((tmp_path / "trials.csv").open()))

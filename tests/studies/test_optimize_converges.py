@@ -1,6 +1,7 @@
 """The optimiser finds what a dense sweep finds: within 2 % of the sweep's best speed in at most
 30 trials on one field, within 5 % in at most 60 on two. The sweep's best is over the grid
-points that pass the optimiser's own checks (:func:`static_margins`), so both answer one question."""
+points that pass the optimiser's own checks (:func:`static_margins`, and a snap in every
+summarised cycle), so both answer one question."""
 
 import numpy as np
 import pytest
@@ -29,7 +30,7 @@ def _sweep_best(tmp_path, frequencies, params) -> float:
             continue
         overrides = {name: row[name] for name in params}
         inputs = run_inputs(HP, frequency=row["frequency_hz"], overrides=overrides)
-        if all(m.met for m in static_margins(HP, inputs)):
+        if row["switched"] and all(m.met for m in static_margins(HP, inputs)):  # and "snaps"
             best = max(best, row["speed_mm_s"])
     return best
 
