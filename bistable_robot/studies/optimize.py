@@ -45,7 +45,7 @@ from bistable_robot.model.scenes import GAIT_NAMES, SCENARIOS, SETTING_NAMES, un
 from bistable_robot.studies.design_checks import CHECKS
 from bistable_robot.studies.design_space import OBJECTIVES, checked_objectives, checked_space
 from bistable_robot.studies.design_trial import ROBUST_MODES, TrialSpec, TrialTimeout, evaluate, time_limit
-from bistable_robot.studies.sweep_store import _norm
+from bistable_robot.studies.sweep_store import value_key
 from bistable_robot.util.atomic import check_writable
 from bistable_robot.util.errors import NoSwitchWarning
 
@@ -91,9 +91,9 @@ def study_key(spec: TrialSpec) -> str:
         "scenario": spec.scenario,
         "objectives": list(spec.objectives),
         "space": [item.describe() for item in spec.space],
-        "fixed": {name: _norm(value) for name, value in sorted(spec.fixed.items())},
+        "fixed": {name: value_key(value) for name, value in sorted(spec.fixed.items())},
         "design_sha256": spec.design.digest,
-        "frequency_hz": _norm(spec.frequency_hz),
+        "frequency_hz": value_key(spec.frequency_hz),
         "cycles": spec.cycles,
         "robust": [spec.robust, spec.robust_samples] if spec.robust else None,
         "skip_checks": sorted(spec.skip_checks),

@@ -103,8 +103,9 @@ def parse_value(text: str):
         return text.strip()
 
 
-def _norm(value) -> str:
-    """A value's identity in a point key: 0.004, "0.004" and np.float64(0.004) are one key."""
+def value_key(value) -> str:
+    """A value's identity in a key (a sweep point's, a run's, a design study's): 0.004, "0.004" and
+    np.float64(0.004) are one key."""
     if isinstance(value, str):
         value = parse_value(value)
     if isinstance(value, bool):
@@ -116,7 +117,11 @@ def _norm(value) -> str:
 
 def point_key(scenario: str, frequency_hz, params: Mapping) -> tuple:
     """Which grid point a row is (its place in the grid; :func:`run_key` says if it is current)."""
-    return (scenario, _norm(frequency_hz), tuple((name, _norm(params[name])) for name in sorted(params)))
+    return (
+        scenario,
+        value_key(frequency_hz),
+        tuple((name, value_key(params[name])) for name in sorted(params)),
+    )
 
 
 def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int | str, design=None) -> str:
@@ -130,8 +135,8 @@ def run_key(scenario: str, frequency_hz, params: Mapping, cycles: int | str, des
 
     inputs = {
         "scenario": scenario,
-        "frequency_hz": _norm(frequency_hz),
-        "params": {name: _norm(value) for name, value in params.items()},
+        "frequency_hz": value_key(frequency_hz),
+        "params": {name: value_key(value) for name, value in params.items()},
         "cycles": cycles if cycles == "auto" else int(cycles),
         "version": package_version(),
         "code_sha256": package_digest(),
