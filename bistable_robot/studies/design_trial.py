@@ -125,10 +125,7 @@ def evaluate(spec: TrialSpec, values: Mapping[str, object]) -> Evaluation:
         speed = min(known)
     else:
         speed = float(np.mean(known))
-    objectives = {
-        name: (OBJECTIVES[name].value(nominal, speed) if name != "speed" else speed)
-        for name in spec.objectives
-    }
+    objectives = {name: OBJECTIVES[name].value(nominal, speed) for name in spec.objectives}
     switched = [s for _, s, _ in samples]
     return Evaluation(
         objectives=objectives,

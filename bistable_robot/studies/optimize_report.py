@@ -16,12 +16,12 @@ import json
 import math
 from pathlib import Path
 
-from bistable_robot.model.design import RobotDesign
 from bistable_robot.model.scenes import GAIT_NAMES, SETTING_NAMES
 from bistable_robot.physics.gait import Gait
 from bistable_robot.studies.design_checks import CHECKS
 from bistable_robot.studies.design_space import FREQUENCY, OBJECTIVES, trial_overrides
 from bistable_robot.studies.design_trial import LINK_WIDTH, TrialSpec, TrialTimeout, evaluate, time_limit
+from bistable_robot.studies.sweep_store import cell
 from bistable_robot.util.atomic import atomic_write
 
 TRIAL_COLUMNS = ("number", "state", "feasible")
@@ -84,23 +84,13 @@ def best_and_front(rows: list[dict], spec: TrialSpec) -> tuple[dict | None, list
     return front[0], front
 
 
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    return " ".join(str(value).split())
-
-
 def write_trials_csv(rows: list[dict], spec: TrialSpec, path: Path) -> Path:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     header = columns(spec)
     writer.writerow(header)
     for row in rows:
-        writer.writerow([_cell(row.get(c)) for c in header])
+        writer.writerow([cell(row.get(c)) for c in header])
     atomic_write(path, buffer.getvalue())
     return path
 
@@ -117,13 +107,13 @@ def split_overrides(spec: TrialSpec, row: dict) -> tuple[float, dict, dict]:
 
 def crawl_command(spec: TrialSpec, frequency: float, run: dict, toml: str) -> str:
     """The ``bistable-robot crawl`` command that runs a trial's design and gait."""
-    sets = "".join(f" --set {k}={_cell(v)}" for k, v in run.items())
+    sets = "".join(f" --set {k}={cell(v)}" for k, v in run.items())
     return f"bistable-robot crawl --scenario {spec.scenario} --design {toml} --frequency {frequency!r}{sets}"
 
 
-def write_best_toml(spec: TrialSpec, best: dict, path: Path) -> tuple[RobotDesign, str]:
+def write_best_toml(spec: TrialSpec, best: dict, path: Path) -> str:
     """The best trial's design as TOML (``crawl --design`` reads it), its gait in the header's
-    comment as the command that runs it; returns the design and that command."""
+    comment as the command that runs it; returns that command."""
     frequency, design_changes, run = split_overrides(spec, best)
     design = spec.design.replace(design_changes)
     command = crawl_command(spec, frequency, run, path.name)
@@ -133,7 +123,7 @@ def write_best_toml(spec: TrialSpec, best: dict, path: Path) -> tuple[RobotDesig
         f"# Its gait is not a design field; run it with:\n#   {command}\n"
     )
     atomic_write(path, header + design.to_toml())
-    return design, command
+    return command
 
 
 def base_values(spec: TrialSpec) -> dict:
@@ -192,7 +182,7 @@ def write_outputs(
     command = None
     if best is not None:
         paths["best"] = output / "best.toml"
-        command = write_best_toml(spec, best, paths["best"])[1]
+        command = write_best_toml(spec, best, paths["best"])
     paths["report"] = output / "report.md"
     reference = compared(spec, base_values(spec))
     optimum = compared(spec, {item.name: best[item.name] for item in spec.space}) if best else None
@@ -239,7 +229,7 @@ def report_text(spec, rows, best, front, reference, optimum, command, wall_s) ->
         + ", ".join(f"{o} ({OBJECTIVES[o].direction}, {OBJECTIVES[o].unit})" for o in spec.objectives)
         + ". "
         f"Varied: {', '.join(item.describe() for item in spec.space)}."
-        + (f" Fixed: {', '.join(f'{k}={_cell(v)}' for k, v in spec.fixed.items())}." if spec.fixed else ""),
+        + (f" Fixed: {', '.join(f'{k}={cell(v)}' for k, v in spec.fixed.items())}." if spec.fixed else ""),
         f"Trials: {len(done)} finished ({sum(r['feasible'] for r in done)} feasible), {len(failed)} failed; "
         f"{wall_s:.1f} s wall for this call."
         + (f" Robust: the {spec.robust} over {spec.robust_samples} link widths." if spec.robust else "")
@@ -314,8 +304,3 @@ def _reasons(done: list[dict]) -> list[str]:
     counts = {name: sum(1 for r in done if f"{name}:" in (r["reason"] or "")) for name in CHECKS}
     shown = [f"- {name}: {count} trials ({CHECKS[name][0]})" for name, count in counts.items() if count]
     return shown or ["- none"]
-
-
-def importances_json(importances: dict, path: Path) -> Path:
-    atomic_write(path, json.dumps(importances, indent=2) + "\n")
-    return path

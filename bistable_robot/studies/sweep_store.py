@@ -79,8 +79,9 @@ def is_failed(row: Mapping) -> bool:
 # --- cells and keys -------------------------------------------------------------------------
 
 
-def _cell(value) -> str:
-    """A CSV cell: floats by repr (round-trips exactly), bools as true/false, None empty."""
+def cell(value) -> str:
+    """A CSV cell (a sweep's, a design study's): floats by repr (round-trips exactly), bools as
+    true/false, None empty."""
     if value is None:
         return ""
     if isinstance(value, bool):
@@ -236,7 +237,7 @@ class SweepStore:
     def add(self, row: Mapping) -> None:
         """Write ``row`` (a dict of column -> value) to the file before returning: appended and
         fsynced, or, if rows of its point are there (stale), in one atomic rewrite that drops them."""
-        line = [_cell(row.get(c)) for c in self.columns]
+        line = [cell(row.get(c)) for c in self.columns]
         place = self._place(row)
         if place in self._places:
             # Stale rows of this point go in the same atomic write that adds their replacement.
